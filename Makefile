@@ -1,9 +1,16 @@
-# The two front-door commands of the README, and what they need.
+# The README's two front-door commands, and what they need.
 PYTHON ?= python3.11
 VENV ?= .venv
 BIN := $(VENV)/bin
+OUT ?= out
 
-.PHONY: test setup clean
+.PHONY: demo test setup clean
+
+demo: $(VENV)/.installed   ## set up (once), play the default game, write a picture
+	$(BIN)/beyond-grid play Chase --policy reference --seeds 5
+	$(BIN)/beyond-grid render Chase --policy reference --seed 1 -o $(OUT)/chase.gif
+	$(BIN)/beyond-grid render Chase --policy reference --seed 1 -o $(OUT)/chase.png
+	@echo "pictures in $(OUT)/"
 
 test: $(VENV)/.installed   ## set up (once) and run the test suite
 	$(BIN)/python -m pytest
@@ -14,7 +21,8 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
+	mkdir -p $(OUT)
 	touch $@
 
 clean:
-	rm -rf $(VENV)
+	rm -rf $(VENV) $(OUT)

@@ -1,0 +1,1 @@
+"""The benchmark's games, one YAML file each (docs/games.md)."""
