@@ -87,6 +87,16 @@ def _check_writable(path: str):
         raise CliError(f"{path}: cannot write: {parent} is not writable")
 
 
+def _check_writable(path: str):
+    """Fail before a long run, not after it."""
+    import os
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise CliError(f"{path}: cannot write: no directory {parent}")
+    if not os.access(parent, os.W_OK):
+        raise CliError(f"{path}: cannot write: {parent} is not writable")
+
+
 def cmd_games(args) -> int:
     from beyond_grid.registry import game_files, load_game_spec
     for name, path in game_files().items():
@@ -132,6 +142,7 @@ def cmd_render(args) -> int:
         raise CliError(f"-o {out}: the output must end in .gif, .mp4 or .png")
     if args.every < 1:
         raise CliError(f"--every must be at least 1, got {args.every}")
+    _check_writable(out)
     _check_writable(out)
     progress = _Progress(f"render {game.spec.name}", game.spec.frames, sys.stderr.isatty())
     try:

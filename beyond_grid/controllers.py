@@ -57,6 +57,7 @@ class Still:
     """Stands where it is."""
 
     rounds = None
+    stateless = True
 
     def fn(self, P):
         fx, fy = P.facing

@@ -21,6 +21,8 @@ def _clause(c: Clause) -> str:
         return f"spawn {a['count']} {a['object']}{near} (where its spawn rule allows)"
     if k in ("despawn", "respawn", "drop"):
         return f"{k} {a['of']}"
+    if k == "consume":
+        return f"what {a['of']} holds is used up"
     if k == "pickup":
         return f"{a['who']} picks up {a['item']}"
     if k == "throw":
@@ -109,12 +111,29 @@ def describe(spec: GameSpec) -> str:
             extra = ""
             if o.character:
                 c = o.character.controller
-                ctl = c.program if c.kind == "program" else f"built-in {c.builtin}"
-                extra = f"; moves at {o.character.speed:g} m/s, driven by {ctl}"
+                how = "the DSL program below" if c.kind == "program" else f"the built-in {c.builtin}"
+                extra = (f"; moves at {o.character.speed:g} m/s, turns at {o.character.turn_rate:g} degrees/s, "
+                         f"driven by {how}")
             solid = {"dynamic": "solid, movable", "static": "solid, fixed",
                      "ghost": "not solid" + ("" if o.rays else ", invisible to rays")}[o.body]
             lines.append(f"- {o.name}: {o.shape} r {o.radius:g} m, {solid}; {what}{_spawn_text(o.spawn)}{extra}")
+        lines += _npc_programs(spec, others)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _npc_programs(spec: GameSpec, others) -> list[str]:
+    """The programs of the non-player characters, with their own sensors."""
+    from dsl import parse, pretty
+    out = []
+    for o in others:
+        ch = o.character
+        if ch is None or ch.controller.kind != "program":
+            continue
+        sig = spec.signature(o.name)
+        out += ["", f"### {o.name}'s program", "", "```",
+                pretty(parse(ch.controller.program), width=76), "```", "", "Its sensors:"]
+        out += [f"- {s.name}: {sig.sensors[s.name]}  ({_sensor_text(s)})" for s in ch.sensors] or ["- none"]
+    return out
 
 
 def _spawn_text(sp) -> str:

@@ -33,7 +33,7 @@ from beyond_grid.spec import GameSpec, ObjectSpec
 from beyond_grid._pybullet import pb
 from beyond_grid.world import DT, World, ray_arrays, rest_height
 
-WORLD_CACHE = 8     # worlds kept per Game (one pybullet client each)
+WORLD_CACHE = 8     # at least this many worlds kept per Game (one pybullet client, ~28 MB, each)
 PI = math.pi
 
 
@@ -120,6 +120,10 @@ class Episode:
         self.done = False
         self.frames_limit = spec.frames
         self.trace: Callable | None = None   # called with (episode, events) after each frame
+        # End the rollout early once the world has provably stopped changing
+        # (see `_frozen`). Off by default: a recording wants every frame.
+        self.stop_frozen = False
+        self.frozen = False
         world.owner = self
         self.released = False
         self._reset_state()
@@ -133,7 +137,10 @@ class Episode:
         self.frame_reward = 0.0
         self.contacts = [set() for _ in spec.events]
         self.cooldowns: dict = {}
+        self.kicks: dict = {}
         self.events_log: list = []
+        self._still = 0
+        self._last_state = None
         self.tiles = self.level.tile_set.copy() if self.level.tile_set is not None else None
         self.tiles_left = int(self.tiles.sum()) if self.tiles is not None else 0
         for th in self.things:
@@ -145,15 +152,24 @@ class Episode:
         self._make_controllers()
         rules.fire_start(self)
 
-    def place_initial(self):
-        """Objects where the level puts them at the start; the rest of each pool parked."""
+    def place_initial(self, redraw: bool = False):
+        """Objects where the level puts them at the start; the rest of each
+        pool parked. With `redraw` (a kick-off), objects with fixed points go
+        back to them and the others get new places from the episode's random
+        stream, so a restart does not replay the same sequence."""
         for obj in self.spec.objects:
             things = self.by_kind[obj.name]
             places = self.level.placements[obj.name]
-            for th, pl in zip(things, places):
-                self.activate(th, pl.x, pl.y, (pl.fx, pl.fy))
             for th in things[len(places):]:
                 self.deactivate(th)
+            for th, pl in zip(things, places):
+                x, y, facing = pl.x, pl.y, (pl.fx, pl.fy)
+                if redraw and obj.spawn.mode != "at":
+                    th.alive = False                      # not an obstacle to its own new place
+                    xy = rules.spawn_point(self, obj, k=th.k)
+                    if xy is not None:
+                        x, y = xy
+                self.activate(th, x, y, facing)
 
     def _make_controllers(self):
         spec = self.spec
@@ -185,7 +201,7 @@ class Episode:
 
     def deactivate(self, th: Thing):
         if th.holding is not None:
-            rules.release(self, th, 0.0, 0.0)
+            rules.release(self, th, 0.0, 0.0, force=True)
         if th.held_by is not None:
             self.things[th.held_by].holding = None
             th.held_by = None
@@ -399,6 +415,38 @@ class Episode:
                     th.pos = holder.pos
                     th.fx, th.fy = holder.fx, holder.fy
 
+    def _can_freeze(self) -> bool:
+        """Whether a repeated state means a repeated future: no timed events,
+        and every live character driven by a stateless program (a built-in
+        wanderer has timers and a random stream of its own)."""
+        if self.plan.frame:
+            return False
+        for th in self.chars:
+            ctl = th.char.controller
+            if th.alive and not (th.char.is_policy or isinstance(ctl, CompiledPolicy) or
+                                 getattr(ctl, "stateless", False)):
+                return False
+        return True
+
+    def _frozen(self, acts: dict) -> bool:
+        """True once nothing happened and every moving body's position,
+        facing and velocity came out bit for bit the same as in the frame
+        before, two frames running. The simulation is deterministic, so the
+        state repeats for ever and no reward can come: the score is final.
+        Pressing use where use events exist could fire one once a cooldown
+        runs out, so it never counts as nothing happening."""
+        if self.frame_reward or self.events_log or (self.plan.use and any(a[3] for a in acts.values())):
+            self._still = 0
+            self._last_state = None
+            return False
+        state = tuple((th.pos, th.fx, th.fy, th.vel) for th in self.movers if th.alive)
+        if state == self._last_state:
+            self._still += 1
+        else:
+            self._still = 0
+            self._last_state = state
+        return self._still >= 2 and self._can_freeze()
+
     def step(self, external: dict | None = None) -> float:
         """Advance one frame; return the policy team's reward for it."""
         if self.done:
@@ -416,6 +464,8 @@ class Episode:
         rules.fire_after_step(self)
         if self.frame >= self.frames_limit:
             self.done = True
+        elif self.stop_frozen and external is None and self._frozen(acts):
+            self.done = self.frozen = True
         if self.trace is not None:
             self.trace(self, self.events_log)
         return self.frame_reward
@@ -450,8 +500,10 @@ class Episode:
 class Game:
     """A game spec ready to play: worlds per seed, NPC programs compiled once."""
 
-    def __init__(self, spec: GameSpec):
+    def __init__(self, spec: GameSpec, world_cache: int | None = None):
         self.spec = spec
+        # enough worlds for every evaluation seed, so a full evaluation never rebuilds one
+        self.world_cache = world_cache if world_cache is not None else max(WORLD_CACHE, spec.seeds + 2)
         self._worlds: OrderedDict[int, World] = OrderedDict()
         self._levels: dict[int, Level] = {}
         self._npc: dict[str, CompiledPolicy] = {}
@@ -482,7 +534,7 @@ class Game:
             return w
         w = World(self.spec, self.level(seed))
         self._worlds[seed] = w
-        while len(self._worlds) > WORLD_CACHE:
+        while len(self._worlds) > self.world_cache:
             _s, old = self._worlds.popitem(last=False)
             old.close()
         return w
@@ -510,9 +562,12 @@ class Game:
             world = World(self.spec, self.level(seed))
         return Episode(self, seed, policy, world, self.level(seed))
 
-    def play(self, policy: CompiledPolicy | str, seed: int) -> float:
-        """The score of one rollout."""
-        return self.episode(seed, policy).run()
+    def play(self, policy: CompiledPolicy | str, seed: int, stop_frozen: bool = True) -> float:
+        """The score of one rollout (ended early, with the same score, once
+        the world provably stops changing)."""
+        ep = self.episode(seed, policy)
+        ep.stop_frozen = stop_frozen
+        return ep.run()
 
     def evaluate(self, policy: CompiledPolicy | str, seeds: list[int] | None = None) -> dict:
         """Per-seed scores, their minimum (the benchmark's score) and mean."""

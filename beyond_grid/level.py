@@ -104,7 +104,10 @@ class Level:
         for cx, cy, r, _h in self.cylinders:
             np.minimum(clear, np.maximum(np.hypot(X - cx, Y - cy) - r, 0.0), out=clear)
         self.clearance = clear
-        walkable = clear >= self.walker_radius + 0.02
+        # half a cell of margin: the clearance changes by at most RES/2 between
+        # a cell's centre and the next one's, so a path through cell centres
+        # that all clear radius + RES/2 is a path the body really fits along
+        walkable = clear >= self.walker_radius + RES / 2
         self.playable = _largest_component(walkable)
         total = int(walkable.sum())
         self.share = (int(self.playable.sum()) / total) if total else 0.0
@@ -187,7 +190,8 @@ class Level:
         sp = obj.spawn
         if sp.mode == "at":
             x, y = sp.points[k % len(sp.points)]
-            if not self.free_at(x, y, obj.footprint, 0.0):
+            # a ghost may overlap walls (a goal region behind a goal line); a solid may not
+            if obj.body != "ghost" and not self.free_at(x, y, obj.footprint, 0.0):
                 raise LevelError(f"{self.spec.file}: {obj.name} spawn point ({x}, {y}) is inside a wall")
             i, j = self.cell_of(x, y)
             if obj.character is not None and not self.playable[i, j]:
@@ -415,4 +419,10 @@ def _walls(level: Level, rng, p):
             level.boxes.append((cx, cy, t, abs(y1 - y0) / 2 + t, level.spec.arena.wall_height))
 
 
-_GENERATORS = {"boxes": _boxes, "pillars": _pillars, "maze": _maze, "rooms": _rooms, "walls": _walls}
+def _posts(level: Level, rng, p):
+    for x, y, r, h in p["posts"]:
+        level.cylinders.append((x, y, r, h if h is not None else level.spec.arena.wall_height))
+
+
+_GENERATORS = {"boxes": _boxes, "pillars": _pillars, "maze": _maze, "rooms": _rooms, "walls": _walls,
+               "posts": _posts}

@@ -12,7 +12,7 @@ from dsl.perception import GAP
 
 class EnginePerception:
     __slots__ = ("ep", "thing", "pos", "facing", "me", "radius", "ray_range", "cache",
-                 "sensors", "kind_to_tmpl", "kind_to_tmpl_list", "team")
+                 "sensors", "kind_to_tmpl", "kind_to_tmpl_list", "team", "pools")
 
     def __init__(self, ep, thing, sensors, templates):
         self.ep = ep
@@ -23,6 +23,7 @@ class EnginePerception:
         self.sensors = {s.name: s for s in sensors}
         self.team = thing.obj.team
         self.cache: dict = {}
+        self.pools: dict = {}
         kinds = [o.name for o in ep.spec.objects]
         # template index, by kind index + 1 (0: static geometry or nothing)
         self.kind_to_tmpl = np.array([-1] + [templates.index(k) if k in templates else -1 for k in kinds],
@@ -65,31 +66,42 @@ class EnginePerception:
     def vec(self, name):
         raise KeyError(f"no vector sensor '{name}'")
 
-    def _candidates(self, kinds, team, free):
-        ep = self.ep
-        for k in kinds:
-            for th in ep.by_kind[k]:
-                if not th.alive or th.idx == self.me:
-                    continue
-                if free and th.held_by is not None:
-                    continue
-                if team == "own" and th.obj.team != self.team:
-                    continue
-                if team == "other" and (th.obj.team == self.team or th.obj.team is None):
-                    continue
-                yield th
+    def _pool(self, s):
+        """The things sensor `s` may ever report: of its kinds, on the right
+        team (teams belong to kinds, so this is fixed), not this character."""
+        got = self.pools.get(s.name)
+        if got is None:
+            got = []
+            for k in s.templates:
+                for th in self.ep.by_kind[k]:
+                    if th.idx == self.me:
+                        continue
+                    if s.team == "own" and th.obj.team != self.team:
+                        continue
+                    if s.team == "other" and (th.obj.team == self.team or th.obj.team is None):
+                        continue
+                    got.append(th)
+            self.pools[s.name] = got
+        return got
+
+    def _candidates(self, s):
+        free = s.free
+        return [th for th in self._pool(s) if th.alive and not (free and th.held_by is not None)]
 
     def _nearest(self, s):
         px, py = self.pos
         best, best_d = None, math.inf
         if s.visible:   # nearest first, so the rays stop at the first one in sight
-            cands = sorted(self._candidates(s.templates, s.team, s.free),
+            cands = sorted(self._candidates(s),
                            key=lambda th: (th.pos[0] - px) ** 2 + (th.pos[1] - py) ** 2)
             for th in cands:
                 if self.ep.line_of_sight(self.thing, th):
                     return th.idx
             return None
-        for th in self._candidates(s.templates, s.team, s.free):
+        free = s.free
+        for th in self._pool(s):
+            if not th.alive or (free and th.held_by is not None):
+                continue
             x, y = th.pos
             d = (x - px) ** 2 + (y - py) ** 2
             if d < best_d:

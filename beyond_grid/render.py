@@ -72,20 +72,27 @@ class Painter:
             self._redraw_walls(d)
         if trail and len(trail) > 1:
             d.line([self.px(x, y) for x, y in trail], fill=(90, 120, 220), width=2)
-        for th in ep.things:
+        # ghosts (goal regions, markers, cheese) under the solid things
+        for th in sorted(ep.things, key=lambda t: t.obj.body != "ghost"):
             if not th.alive or th.held_by is not None:
                 continue
             self._thing(d, ep, th)
         secs = ep.frame / HZ
+        extra = "".join(f"   {k} {_fmt(v)}" for k, v in ep.vars.items())
         d.text((6, 5), f"{ep.spec.name}  seed {ep.seed}   score {_fmt(ep.score)}   "
-                       f"t {secs:5.1f}s", fill=TEXT, font=self.font)
+                       f"t {secs:5.1f}s{extra}", fill=TEXT, font=self.font)
         return img
 
     def _redraw_walls(self, d):
+        """Walls and pillars again, over the tiles."""
         for cx, cy, hx, hy, _h in self.level.boxes:
             x0, y0 = self.px(cx - hx, cy + hy)
             x1, y1 = self.px(cx + hx, cy - hy)
             d.rectangle([x0, y0, x1, y1], fill=WALL)
+        for cx, cy, r, _h in self.level.cylinders:
+            x0, y0 = self.px(cx - r, cy + r)
+            x1, y1 = self.px(cx + r, cy - r)
+            d.ellipse([x0, y0, x1, y1], fill=WALL)
 
     def _thing(self, d, ep, th):
         obj = th.obj

@@ -95,23 +95,30 @@ def check(ep, clause: Clause, bound: dict) -> bool:
 
 # --- effects ----------------------------------------------------------------------
 
-def release(ep, holder, vx: float, vy: float, ahead: float = 0.05):
-    """Holder lets go of its item: it reappears just in front, with a velocity."""
+def release(ep, holder, vx: float, vy: float, ahead: float = 0.05, force: bool = False):
+    """Holder lets go of its item: it reappears just in front, with a
+    velocity. Facing a wall too closely to fit it there, the holder keeps it
+    (returns None), unless `force` (the holder is leaving play): then the
+    item drops where the holder stands."""
     item = ep.things[holder.holding]
-    holder.holding = None
-    item.held_by = None
     gap = holder.obj.footprint + item.obj.footprint + ahead
     x, y = holder.pos[0] + holder.fx * gap, holder.pos[1] + holder.fy * gap
-    hw, hh = ep.level.half
-    x = min(max(x, -hw + item.obj.footprint), hw - item.obj.footprint)
-    y = min(max(y, -hh + item.obj.footprint), hh - item.obj.footprint)
+    if not ep.level.free_at(x, y, item.obj.footprint, 0.02):
+        if not force:
+            return None
+        x, y = holder.pos
+    holder.holding = None
+    item.held_by = None
     ep.activate(item, x, y, (holder.fx, holder.fy), vel=(vx, vy, 0.0))
     return item
 
 
-def spawn_point(ep, obj, near=None):
-    """Where a new `obj` may appear now: the level's rule for it, clear of
-    every live object; None if the level has no room."""
+def spawn_point(ep, obj, near=None, k: int = 0):
+    """Where a new `obj` (pool slot `k`) may appear now: the level's rule for
+    it, clear of every live object; None if the level has no room. A kind
+    with fixed points goes back to its point."""
+    if obj.spawn.mode == "at":
+        return obj.spawn.points[k % len(obj.spawn.points)]
     placed = [(t.pos[0], t.pos[1], t.obj.footprint) for t in ep.things if t.alive and t.held_by is None]
     others: dict = {}
     for t in ep.things:
@@ -154,7 +161,7 @@ def apply(ep, clause: Clause, bound: dict):
             free = next((t for t in ep.by_kind[obj.name] if not t.alive), None)
             if free is None:
                 return
-            xy = spawn_point(ep, obj, near)
+            xy = spawn_point(ep, obj, near, free.k)
             if xy is None:
                 return
             ang = ep.rng.uniform(0, 2 * math.pi)
@@ -173,7 +180,7 @@ def apply(ep, clause: Clause, bound: dict):
             ep.things[th.held_by].holding = None
             th.held_by = None
         saved_alive, th.alive = th.alive, False        # not an obstacle to itself
-        xy = spawn_point(ep, th.obj)
+        xy = spawn_point(ep, th.obj, k=th.k)
         th.alive = saved_alive
         if xy is not None:
             ang = ep.rng.uniform(0, 2 * math.pi)
@@ -192,18 +199,31 @@ def apply(ep, clause: Clause, bound: dict):
         who = resolve(ep, a["of"], bound)
         if who is not None and who.holding is not None:
             item = release(ep, who, 0.0, 0.0)
-            log.append(("drop", who.idx, item.idx))
+            if item is not None:
+                log.append(("drop", who.idx, item.idx))
+    elif k == "consume":
+        who = resolve(ep, a["of"], bound)
+        if who is not None and who.holding is not None:
+            item = ep.things[who.holding]
+            ep.deactivate(item)
+            log.append(("consume", who.idx, item.idx))
     elif k == "throw":
         who = resolve(ep, a["who"], bound)
         if who is not None and who.holding is not None:
             item = release(ep, who, who.fx * a["speed"], who.fy * a["speed"])
-            log.append(("throw", who.idx, item.idx))
+            if item is not None:
+                log.append(("throw", who.idx, item.idx))
     elif k == "kick":
         th = resolve(ep, a["object"], bound)
         actor = bound.get("actor")
-        if th is None or actor is None or th.body < 0 or th.obj.body != "dynamic":
+        if th is None or actor is None or th.body < 0 or th.obj.body != "dynamic" or th.held_by is not None:
             return
-        vel = (actor.fx * a["speed"], actor.fy * a["speed"], 0.0)
+        # kicks of one ball in one frame add up, so no player wins a tie by
+        # coming later in the list
+        kx, ky = ep.kicks.get(th.idx, (0.0, 0.0))
+        kx, ky = kx + actor.fx * a["speed"], ky + actor.fy * a["speed"]
+        ep.kicks[th.idx] = (kx, ky)
+        vel = (kx, ky, 0.0)
         ep.world.set_velocity(th.body, *vel)
         th.vel = vel
         log.append(("kick", actor.idx, th.idx))
@@ -223,7 +243,7 @@ def apply(ep, clause: Clause, bound: dict):
     elif k == "kickoff":
         for th in ep.things:
             th.holding = th.held_by = None
-        ep.place_initial()
+        ep.place_initial(redraw=True)
         ep.contacts = [set() for _ in ep.spec.events]
         log.append(("kickoff",))
     else:
@@ -263,9 +283,11 @@ def fire_use(ep, acts: dict):
     events = ep.plan.use
     if not events:
         return
-    for idx, act in acts.items():
-        if not act[3]:
-            continue
+    ep.kicks = {}
+    pressed = [idx for idx, act in acts.items() if act[3]]
+    if len(pressed) > 1:   # who acts first (wins a pickup, say) is drawn, not fixed by the list
+        pressed = [pressed[i] for i in ep.rng.permutation(len(pressed))]
+    for idx in pressed:
         actor = ep.things[idx]
         for i, ev in events:
             if ev.by and actor.obj.name not in ev.by:

@@ -17,7 +17,7 @@ from beyond_grid.specio import Field, SpecError, load_yaml
 SHAPES = ("sphere", "cylinder", "capsule", "cuboid")
 BODIES = ("dynamic", "static", "ghost")
 BUILTINS = ("wander", "still")
-GENERATORS = ("boxes", "pillars", "maze", "rooms", "walls")
+GENERATORS = ("boxes", "pillars", "maze", "rooms", "walls", "posts")
 TRIGGERS = ("use", "contact", "frame", "start")
 BINDINGS = {"use": ("actor", "target"), "contact": ("a", "b"), "frame": (), "start": ()}
 
@@ -150,7 +150,7 @@ class GameSpec:
     vars: dict
     ray_height: float
     ray_range: float
-    reward_per_frame: float | None          # a bound, for early stopping
+    reward_bound: tuple | None              # (amount, frames): at most `amount` per window of `frames`
     reference: str | None                   # a hand-written policy
     trivial: str | None                     # a trivial baseline policy
     source: str
@@ -179,6 +179,19 @@ class GameSpec:
         return Signature.from_strings({s.name: s.type for s in ch.sensors}, ch.templates, self.features)
 
     @property
+    def reward_per_frame(self) -> float | None:
+        """The declared bound as a rate (None: no bound declared)."""
+        return None if self.reward_bound is None else self.reward_bound[0] / self.reward_bound[1]
+
+    def max_future_reward(self, frames_left: int) -> float | None:
+        """An upper bound on what the policy's team can still gain in
+        `frames_left` frames (None: no bound declared)."""
+        if self.reward_bound is None:
+            return None
+        amount, window = self.reward_bound
+        return amount * -(-max(frames_left, 0) // window)
+
+    @property
     def has_use(self) -> bool:
         """Whether `use` does anything for the policy's characters."""
         me = self.policy_object.name
@@ -199,7 +212,8 @@ def load_spec(path: str | Path) -> GameSpec:
 def parse_spec(text: str, file: str = "game.yaml") -> GameSpec:
     root = Field(load_yaml(text, file), "", file)
     root.mapping(["name", "summary", "rules", "frames", "seeds", "arena", "level", "objects",
-                  "events", "tiles", "vars", "physics", "reward_per_frame", "reference", "trivial"])
+                  "events", "tiles", "vars", "physics", "reward_per_frame", "reward_bound", "reference",
+                  "trivial"])
     arena = _arena(root.get("arena"))
     objects = tuple(_object(f, arena) for f in root.get("objects").list(min_len=1))
     names = [o.name for o in objects]
@@ -232,13 +246,25 @@ def parse_spec(text: str, file: str = "game.yaml") -> GameSpec:
         vars=vars_,
         ray_height=physics.get("ray_height", 0.25).number(0.01),
         ray_range=physics.get("ray_range", 30.0).number(0.5),
-        reward_per_frame=(root.get("reward_per_frame").number(0) if root.has("reward_per_frame") else None),
+        reward_bound=_reward_bound(root),
         reference=root.get("reference").str() if root.has("reference") else None,
         trivial=root.get("trivial").str() if root.has("trivial") else None,
         source=text,
     )
     _check_references(spec, root)
     return spec
+
+
+def _reward_bound(root: Field):
+    if root.has("reward_per_frame") and root.has("reward_bound"):
+        root.fail("give either reward_per_frame or reward_bound, not both")
+    if root.has("reward_per_frame"):
+        return (root.get("reward_per_frame").number(0), 1)
+    if root.has("reward_bound"):
+        f = root.get("reward_bound")
+        f.mapping(["amount", "frames"])
+        return (f.get("amount").number(0), f.get("frames").integer(1))
+    return None
 
 
 def _arena(f: Field) -> Arena:
@@ -260,7 +286,17 @@ def _generator(f: Field) -> Generator:
         "maze": ["cells", "wall", "loops", "height"],
         "rooms": ["rooms", "door", "wall", "furniture", "furniture_size", "height"],
         "walls": None,
+        "posts": None,
     }[kind]
+    if kind == "posts":
+        posts = []
+        for item in p.list():
+            vals = item.list()
+            if len(vals) not in (3, 4):
+                item.fail("a post is [x, y, radius] or [x, y, radius, height]")
+            posts.append((vals[0].number(), vals[1].number(), vals[2].number(0.05),
+                          vals[3].number(0.05) if len(vals) == 4 else None))
+        return Generator(kind, {"posts": tuple(posts)})
     if kind == "walls":
         segs = []
         for s in p.list():
@@ -334,7 +370,8 @@ def _object(f: Field, arena: Arena) -> ObjectSpec:
         hx = hy = radius
         hz = height / 2
     has_char = f.has("character")
-    body = f.get("body", "dynamic" if has_char else "static").choice(BODIES, "body")
+    # a kind that is given a mass is meant to move
+    body = f.get("body", "dynamic" if has_char or f.has("mass") else "static").choice(BODIES, "body")
     if has_char and body != "dynamic":
         f.get("body").fail("a character's body must be dynamic")
     rays = f.get("rays", body != "ghost").bool()
@@ -348,6 +385,8 @@ def _object(f: Field, arena: Arena) -> ObjectSpec:
     mass = f.get("mass", default_mass).number(0)
     if body == "dynamic" and mass <= 0:
         f.get("mass").fail("a dynamic body needs a mass above 0")
+    if body != "dynamic" and mass > 0:
+        f.get("mass").fail(f"a {body} body does not move, so it has no mass; use 'body: dynamic'")
     return ObjectSpec(
         name=name, shape=shape, radius=radius, height=height, half_extents=(hx, hy, hz),
         colour=_colour(f.get("colour", "#888888")), body=body, rays=rays, mass=mass,
@@ -487,7 +526,7 @@ def _tiles(f: Field, arena: Arena, names: list[str]) -> Tiles:
 
 CONDITIONS = ("holding", "speed_above", "flag", "var_above", "var_below", "visible", "hidden",
               "same_team", "chance")
-EFFECTS = ("reward", "spawn", "despawn", "respawn", "pickup", "drop", "throw", "kick", "end",
+EFFECTS = ("reward", "spawn", "despawn", "respawn", "pickup", "drop", "consume", "throw", "kick", "end",
            "add", "set_flag", "clear_flag", "kickoff")
 
 
@@ -668,6 +707,7 @@ _ARGS = {
     "chance": _chance,
     "reward": _reward, "spawn": _spawn_effect, "despawn": _ref_or_true("b"),
     "respawn": _ref_or_true("b"), "pickup": _pickup, "drop": _ref_or_true("actor"),
+    "consume": _ref_or_true("actor"),
     "throw": _throw, "kick": _kick, "end": _true, "add": _add, "set_flag": _flag,
     "clear_flag": _flag, "kickoff": _true,
 }

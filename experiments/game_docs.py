@@ -81,9 +81,16 @@ def main(argv=None):
     ap.add_argument("games", nargs="*", help="games to redo (default: all)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-pictures", action="store_true")
+    ap.add_argument("--keep-scores", action="store_true",
+                    help="rewrite the pages' text only, keeping the scores they record")
     args = ap.parse_args(argv)
     names = [load_game_spec(g).name for g in args.games] or game_names()
     DOCS.mkdir(parents=True, exist_ok=True)
+    if args.keep_scores:
+        for name in names:
+            (DOCS / f"{slug(name)}.md").write_text(page(name, recorded_scores(name)), encoding="utf-8")
+            print("wrote", DOCS / f"{slug(name)}.md")
+        return
     jobs = [(n, w) for n in names for w in ("reference", "trivial")]
     results: dict = {n: {} for n in names}
     with ProcessPoolExecutor(args.workers) as pool:

@@ -55,7 +55,6 @@ events:
     do:
       - despawn: b
       - reward: 1
-reward_per_frame: 1
 reference: >-
   (if (< (distance self cheese) (x2 2.5))
       (goto cheese)

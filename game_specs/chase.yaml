@@ -38,6 +38,6 @@ events:
     cooldown: 30
     do:
       - reward: 1
-reward_per_frame: 1
+reward_bound: {amount: 1, frames: 30}   # the contact cooldown
 reference: "(goto target)"
 trivial: "(go (dir self))"

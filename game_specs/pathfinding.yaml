@@ -37,7 +37,7 @@ events:
     do:
       - reward: 1
       - respawn: b
-reward_per_frame: 1
+reward_bound: {amount: 1, frames: 99}   # a new goal is >= 6 m away: 4.95 m at 3 m/s
 reference: >-
   (if (< (distance self goal) (raydist (to goal)))
       (goto goal)

@@ -49,3 +49,10 @@ def can_reach(xs, ys, seen, x: float, y: float, within: float) -> bool:
             if seen[i, j] and math.hypot(xs[i] - x, ys[j] - y) <= within:
                 return True
     return False
+
+
+def can_reach_box(xs, ys, seen, x0: float, y0: float, x1: float, y1: float) -> bool:
+    """Some reachable cell centre lies inside the box."""
+    ii = np.flatnonzero((xs >= x0) & (xs <= x1))
+    jj = np.flatnonzero((ys >= y0) & (ys <= y1))
+    return bool(len(ii) and len(jj) and seen[np.ix_(ii, jj)].any())

@@ -187,9 +187,9 @@ def test_same_score_in_a_fresh_process():
 def test_world_cache_is_bounded():
     from beyond_grid import game as game_mod
     g = Game(load_game_spec("chase"))
-    for s in range(1, game_mod.WORLD_CACHE + 4):
+    for s in range(1, g.world_cache + 4):
         g.world(s)
-    assert len(g._worlds) == game_mod.WORLD_CACHE
+    assert len(g._worlds) == g.world_cache >= max(game_mod.WORLD_CACHE, g.spec.seeds)
     g.close()
 
 
@@ -204,3 +204,38 @@ def test_closed_worlds_never_disconnect_a_reused_client():
     gc.collect()                    # ...and collecting old must not cut off the new client
     for _ in range(5):
         ep.step()
+
+
+FREEZERS = [("Pathfinding", "(go (dir self))"), ("Lawnmower", "(go (dir self))"),
+            ("Pathfinding", "(if (< (raydist (dir self)) 2.5) (go (left (dir self))) (goto goal))"),
+            ("Vacuum", "(if (tile (dir self)) (go (dir self)) (go (left (dir self))))"),
+            ("ButtonCheese", "(if (< (distance self button) 2.5) use (goto button))"),
+            ("Chase", "(go (dir self))")]
+
+
+@pytest.mark.parametrize("name, program", FREEZERS)
+def test_stopping_a_frozen_world_never_changes_the_score(name, program):
+    game = Game(load_game_spec(name))
+    policy = game.compile(program)
+    for seed in (1, 2, 3):
+        full = game.episode(seed, policy)
+        full.run()
+        fast = game.episode(seed, policy)
+        fast.stop_frozen = True
+        fast.run()
+        assert fast.score == full.score, (name, program, seed)
+        assert fast.frame <= full.frame
+        if fast.frozen:
+            assert fast.frame < full.frame
+
+
+def test_a_stuck_robot_ends_its_rollout_early():
+    game = Game(load_game_spec("pathfinding"))
+    ep = game.episode(1, "(go (dir self))")
+    ep.stop_frozen = True
+    ep.run()
+    assert ep.frozen and ep.frame < 1000
+    chase = Game(load_game_spec("chase")).episode(1, "(go (dir self))")  # the target keeps wandering
+    chase.stop_frozen = True
+    chase.run()
+    assert not chase.frozen and chase.frame == chase.frames_limit

@@ -7,7 +7,7 @@ import pytest
 
 from beyond_grid.level import Level
 from beyond_grid.registry import game_names, load_game_spec
-from tests.levels import can_reach, reachable_from
+from tests.levels import can_reach, can_reach_box, reachable_from
 
 GAMES = game_names()
 
@@ -27,6 +27,8 @@ def test_every_evaluation_seed_is_winnable(name):
                 assert can_reach(xs, ys, seen, pl.x, pl.y, obj.footprint + touch), (name, seed, obj.name, pl)
         rng = np.random.default_rng(seed)
         for obj in spec.objects:                 # where things may appear later
+            if obj.spawn.mode == "at":           # fixed points: checked above
+                continue
             for _ in range(20):
                 xy = lv.sample_point(rng, obj.footprint, obj.spawn, [], {})
                 assert xy is not None, (name, seed, obj.name)
@@ -34,9 +36,9 @@ def test_every_evaluation_seed_is_winnable(name):
         if lv.tile_set is not None:
             cell = spec.tiles.cell
             ox, oy = lv.tile_origin
-            for i, j in zip(*np.nonzero(lv.tile_set)):
-                assert can_reach(xs, ys, seen, ox + (i + 0.5) * cell, oy + (j + 0.5) * cell, cell * 0.75), \
-                    (name, seed, i, j)
+            for i, j in zip(*np.nonzero(lv.tile_set)):   # a centre can pass over every set tile
+                assert can_reach_box(xs, ys, seen, ox + i * cell, oy + j * cell, ox + (i + 1) * cell,
+                                     oy + (j + 1) * cell), (name, seed, i, j)
 
 
 @pytest.mark.parametrize("name", GAMES)
