@@ -4,6 +4,8 @@
     beyond-grid describe GAME
     beyond-grid play GAME --policy PROGRAM [--seeds N] [--json]
     beyond-grid render GAME --policy PROGRAM --seed S -o out.gif|out.mp4|out.png
+    beyond-grid search GAME [--minutes M] [--workers W] [--max-size S] [--backend local|ray]
+                            [--address ADDR] [--out DIR]
 
 GAME is a game's name (case-insensitive) or a path to a spec file; PROGRAM is
 program text, `@file`, `reference` or `trivial` (the spec's own policies).
@@ -21,6 +23,7 @@ from beyond_grid.level import LevelError
 from beyond_grid.specio import SpecError
 
 EXIT_USAGE = 2
+COUNTS_MAX_SIZE = 11
 
 
 class CliError(Exception):
@@ -87,16 +90,6 @@ def _check_writable(path: str):
         raise CliError(f"{path}: cannot write: {parent} is not writable")
 
 
-def _check_writable(path: str):
-    """Fail before a long run, not after it."""
-    import os
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise CliError(f"{path}: cannot write: no directory {parent}")
-    if not os.access(parent, os.W_OK):
-        raise CliError(f"{path}: cannot write: {parent} is not writable")
-
-
 def cmd_games(args) -> int:
     from beyond_grid.registry import game_files, load_game_spec
     for name, path in game_files().items():
@@ -143,7 +136,6 @@ def cmd_render(args) -> int:
     if args.every < 1:
         raise CliError(f"--every must be at least 1, got {args.every}")
     _check_writable(out)
-    _check_writable(out)
     progress = _Progress(f"render {game.spec.name}", game.spec.frames, sys.stderr.isatty())
     try:
         info = record(game, policy, args.seed, out, every=args.every, frame=args.frame, progress=progress)
@@ -152,6 +144,107 @@ def cmd_render(args) -> int:
     finally:
         progress.close()
     print(f"wrote {info['file']}  (seed {args.seed}, score {info['score']:g}, {info['frames']} frames)")
+    return 0
+
+
+def _search_config(args):
+    import os
+    from synth.antipatterns import NAMES
+    from synth.search import SearchConfig
+    unknown = [n for n in args.no_antipattern if n not in NAMES]
+    if unknown:
+        raise CliError(f"--no-antipattern: unknown antipattern '{unknown[0]}' "
+                       f"(beyond-grid search GAME --list-antipatterns lists them)")
+    if args.address is not None and args.backend != "ray":
+        raise CliError("--address needs --backend ray")
+    if args.snapshot_every <= 0:
+        raise CliError(f"--snapshot-every must be positive, got {args.snapshot_every}")
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    minutes = args.minutes
+    if minutes is None and args.max_size is None:
+        minutes = 20.0          # the paper's budget per game
+    if args.backend == "ray" and workers < 1:
+        raise CliError("--backend ray needs at least one worker")
+    cfg = SearchConfig(minutes=minutes, max_size=args.max_size, workers=workers,
+                       backend=args.backend, address=args.address, seeds=args.seeds,
+                       seed_order=args.seed_order, disabled=tuple(args.no_antipattern),
+                       antipatterns=not args.no_antipatterns, bound_stop=not args.no_bound_stop,
+                       heldout=not args.no_heldout, snapshot_every=args.snapshot_every)
+    try:
+        cfg.check()
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    return cfg
+
+
+def _list_antipatterns() -> int:
+    from synth.antipatterns import ANTIPATTERNS
+    for p in ANTIPATTERNS:
+        extra = ", context" if p.context else ""
+        print(f"{p.name:28s} {p.kind}{extra}: {p.reason}")
+    return 0
+
+
+def _print_counts(spec, max_size: int, disabled) -> int:
+    from synth.counts import pruning_table
+    table = pruning_table(spec, max_size, disabled)
+    print(f"{spec.name}: expressions per size, without antipatterns / kept with them")
+    print(f"{'size':>4} {'all':>12} {'kept':>9} {'actions':>11} {'kept':>8} {'candidates':>10}")
+    for r in table["rows"]:
+        print(f"{r['size']:4d} {r['all']:12d} {r['all_kept']:9d} {r['actions']:11d} "
+              f"{r['actions_kept']:8d} {r['candidates']:10d}")
+    print(f"pruned {table['pruned']}:", ", ".join(f"{k} {v}" for k, v in
+                                                 sorted(table["pruned_by"].items(), key=lambda kv: -kv[1]) if v))
+    return 0
+
+
+def cmd_search(args) -> int:
+    if args.list_antipatterns:
+        return _list_antipatterns()
+    if not args.game:
+        raise CliError("search needs a GAME (beyond-grid games lists them)")
+    game = _game(args.game)
+    cfg = _search_config(args)
+    if args.counts:
+        size = args.max_size or 8
+        if size > COUNTS_MAX_SIZE:
+            raise CliError(f"--counts builds every expression up to --max-size; "
+                           f"at most {COUNTS_MAX_SIZE} (sizes above need gigabytes), got {size}")
+        from synth.antipatterns import NAMES
+        return _print_counts(game.spec, size, NAMES if args.no_antipatterns else cfg.disabled)
+    from synth.pool import PoolError
+    from synth.record import Recorder
+    from synth.search import Search
+    out = args.out or f"out/search/{game.spec.name.lower()}"
+    try:
+        recorder = Recorder(out, quiet=args.quiet)
+    except OSError as exc:
+        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    budget = f"{cfg.minutes:g} min" if cfg.minutes else "no time limit"
+    bound = f", sizes up to {cfg.max_size}" if cfg.max_size else ""
+    if not args.quiet:
+        print(f"searching {game.spec.name}: {budget}{bound}, {cfg.workers} worker(s) ({cfg.backend}), "
+              f"writing {out}/ (Ctrl-C ends it cleanly)", file=sys.stderr)
+    try:
+        result = Search(game.spec, cfg, recorder).run()
+    except PoolError as exc:
+        raise CliError(str(exc)) from None
+    files = recorder.finish(result, game, picture=not args.no_pictures)
+    b = result.best
+    c = result.counters
+    rpt = c["rollouts"] / c["tested"] if c["tested"] else float("nan")
+    print(f"{game.spec.name}: stopped ({result.stopped}) after {result.elapsed:.1f}s; "
+          f"tested {c['tested']} candidates, {c['rollouts']} rollouts ({rpt:.2f} per test)")
+    if b is None:
+        print("no candidate was scored")
+    else:
+        print(f"best (size {b.size}): {b.program}")
+        print(f"  search seeds   min {result.eval['min']:g}  mean {result.eval['mean']:.2f}  "
+              f"over {len(result.eval['seeds'])}")
+        if result.heldout:
+            h = result.heldout
+            print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
+    print("wrote " + ", ".join(files))
     return 0
 
 
@@ -183,6 +276,38 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--every", type=int, default=3, help="animation: one picture every N frames (default 3)")
     p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows it)")
     p.set_defaults(fn=cmd_render)
+
+    p = sub.add_parser("search", help="bottom-up policy search (docs/search.md)",
+                       description="Enumerate programs by size, prune them with antipatterns, score "
+                                   "each by the minimum over the game's seeds, keep the best.")
+    p.add_argument("game", nargs="?", help="game name or spec file")
+    p.add_argument("--minutes", type=float, default=None,
+                   help="time budget (default 20, the paper's; none with --max-size alone)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: one per core; 0: evaluate in this process)")
+    p.add_argument("--max-size", type=int, default=None, help="largest expression size to enumerate")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: forked processes; ray: Ray actors (the 'cluster' extra)")
+    p.add_argument("--address", default=None, help="with --backend ray: an existing cluster's address")
+    p.add_argument("--out", default=None, help="output directory (default out/search/GAME)")
+    p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
+    p.add_argument("--seed-order", choices=("learned", "fixed"), default="learned",
+                   help="run each candidate's seeds hardest first (learned) or in order")
+    p.add_argument("--no-antipattern", action="append", default=[], metavar="NAME",
+                   help="switch one antipattern off (repeatable)")
+    p.add_argument("--no-antipatterns", action="store_true", help="switch every antipattern off")
+    p.add_argument("--list-antipatterns", action="store_true", help="list the antipatterns and exit")
+    p.add_argument("--counts", action="store_true",
+                   help="print expressions per size with and without antipatterns (to --max-size, "
+                        "default 8) and exit")
+    p.add_argument("--no-bound-stop", action="store_true",
+                   help="never stop a rollout early by the spec's reward bound")
+    p.add_argument("--no-heldout", action="store_true", help="skip scoring the best on held-out seeds")
+    p.add_argument("--no-pictures", action="store_true", help="skip best.png (progress.png is still drawn)")
+    p.add_argument("--snapshot-every", type=float, default=10.0,
+                   help="seconds between progress lines and snapshot records (default 10)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(fn=cmd_search)
     return ap
 
 

@@ -1,0 +1,86 @@
+"""What a search leaves in its output directory, and its progress lines.
+
+    history.jsonl   one JSON object a line: start, every new best, periodic
+                    snapshots, errors, end (written and flushed as they come,
+                    so an interrupted search leaves everything so far)
+    best.dsl        the best program so far (rewritten on every new best)
+    summary.json    the result: best, its scores on the search and held-out
+                    seeds, counters, timing, expressions per size
+    progress.png    best score over time
+    best.png        a top-down picture of the best program on seed 1
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    return str(int(v)) if float(v).is_integer() else f"{v:.2f}"
+
+
+class Recorder:
+    """Receives the search's records (call it with each); writes the files."""
+
+    def __init__(self, out_dir: str | Path, stream=sys.stderr, quiet: bool = False):
+        self.dir = Path(out_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.history = open(self.dir / "history.jsonl", "w", encoding="utf-8")
+        self.stream = stream
+        self.quiet = quiet
+        self.points: list[tuple[float, float]] = []
+        self.last: dict | None = None
+
+    def __call__(self, rec: dict):
+        self.history.write(json.dumps(rec) + "\n")
+        self.history.flush()
+        self.last = rec
+        event = rec["event"]
+        if event == "best":
+            self.points.append((rec["elapsed"], rec["best_score"]))
+            _write_atomic(self.dir / "best.dsl", rec["best_program"] + "\n")
+        if not self.quiet and event in ("best", "snapshot", "error"):
+            self.stream.write(self.line(rec) + "\n")
+            self.stream.flush()
+
+    @staticmethod
+    def line(rec: dict) -> str:
+        rpt = rec["rollouts_per_test"]
+        head = (f"[{rec['elapsed']:7.1f}s] size {rec['size']:2d}  tested {rec['tested']:6d}  "
+                f"rollouts/test {rpt if rpt is not None else '-'}  best {_fmt(rec['best_score'])}")
+        if rec["event"] == "error":
+            return head + f"  error on {rec['program']}: {rec['error']}"
+        mark = "  NEW " if rec["event"] == "best" else "  "
+        return head + mark + (rec["best_program"] or "")
+
+    def finish(self, result, game=None, picture: bool = True) -> list[str]:
+        """Write the summary and pictures; returns the files written."""
+        self.history.close()
+        written = [str(self.dir / "history.jsonl")]
+        summary = result.to_json()
+        _write_atomic(self.dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+        written.append(str(self.dir / "summary.json"))
+        if result.best is not None:
+            written.append(str(self.dir / "best.dsl"))
+        from synth.plot import progress_png
+        progress_png(self.points, result.elapsed, self.dir / "progress.png",
+                     f"{result.game}: best score over time")
+        written.append(str(self.dir / "progress.png"))
+        if picture and game is not None and result.best is not None:
+            from beyond_grid.render import record
+            record(game, game.compile(result.best.program), 1, self.dir / "best.png")
+            written.append(str(self.dir / "best.png"))
+        return written
+
+
+def _write_atomic(path: Path, text: str):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+__all__ = ["Recorder"]
