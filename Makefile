@@ -6,11 +6,12 @@ OUT ?= out
 
 .PHONY: demo test setup clean
 
-demo: $(VENV)/.installed   ## set up (once), play the default game, write a picture
-	$(BIN)/beyond-grid play Chase --policy reference --seeds 5
-	$(BIN)/beyond-grid render Chase --policy reference --seed 1 -o $(OUT)/chase.gif
-	$(BIN)/beyond-grid render Chase --policy reference --seed 1 -o $(OUT)/chase.png
-	@echo "pictures in $(OUT)/"
+MINUTES ?= 2
+
+demo: $(VENV)/.installed   ## set up (once), search the default game, write pictures of the result
+	$(BIN)/beyond-grid search Chase --minutes $(MINUTES) --out $(OUT)/search/chase
+	$(BIN)/beyond-grid render Chase --policy @$(OUT)/search/chase/best.dsl --seed 1 -o $(OUT)/chase.gif
+	@echo "the program: $(OUT)/search/chase/best.dsl; pictures: $(OUT)/search/chase/best.png, progress.png, $(OUT)/chase.gif"
 
 test: $(VENV)/.installed   ## set up (once) and run the test suite
 	$(BIN)/python -m pytest

@@ -31,26 +31,33 @@ class Wander:
         self.angle = float(self.rng.uniform(0, 2 * math.pi))
         self.timer = int(self.rng.integers(self.lo, self.hi + 1))
 
-    def rounds(self, P):
+    def _heading(self):
         self.timer -= 1
         if self.timer <= 0:
             self._redraw()
-        ux, uy = math.cos(self.angle), math.sin(self.angle)
-        if self.avoid > 0:
-            d, _t = (yield [(0, RAY, ux, uy)])[0]
-            if d < self.avoid:
-                self._redraw()
-                ux, uy = math.cos(self.angle), math.sin(self.angle)
+        return math.cos(self.angle), math.sin(self.angle)
+
+    def _after_ray(self, d: float, ux: float, uy: float):
+        if d < self.avoid:
+            self._redraw()
+            ux, uy = math.cos(self.angle), math.sin(self.angle)
         return (ux, uy, True, False)
 
+    def rounds(self, P):
+        """The generator form: yields its look-ahead ray for batching."""
+        ux, uy = self._heading()
+        if self.avoid <= 0:
+            return (ux, uy, True, False)
+        d, _t = (yield [(0, RAY, ux, uy)])[0]
+        return self._after_ray(d, ux, uy)
+
     def fn(self, P):
-        gen = self.rounds(P)
-        try:
-            req = next(gen)
-            while True:
-                req = gen.send(P.cast(req))
-        except StopIteration as stop:
-            return stop.value
+        """The same, casting its ray itself."""
+        ux, uy = self._heading()
+        if self.avoid <= 0:
+            return (ux, uy, True, False)
+        d, _t = P.cast([(0, RAY, ux, uy)])[0]
+        return self._after_ray(d, ux, uy)
 
 
 class Still:

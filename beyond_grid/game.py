@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 
 from dsl import CompiledPolicy, DslError, compile_program
-from dsl.perception import GAP
+from dsl.perception import GAP, RAY
 from beyond_grid import rules
 from beyond_grid.controllers import make_builtin
 from beyond_grid.level import Level
@@ -220,7 +220,7 @@ class Episode:
         """Every live character's action this frame, {thing index: action}.
         `external` overrides the policy's characters (for RL)."""
         acts: dict = {}
-        pending = []
+        casters = []
         for th in self.chars:
             if not th.alive:
                 continue
@@ -233,7 +233,14 @@ class Episode:
             ctl = ch.controller
             if ctl.rounds is None:
                 acts[th.idx] = ctl.fn(P)
-                continue
+            else:
+                casters.append((th, P, ctl))
+        if len(casters) == 1:   # one caster: its own P.cast calls are the frame's batches
+            th, P, ctl = casters[0]
+            acts[th.idx] = ctl.fn(P)
+            return acts
+        pending = []
+        for th, P, ctl in casters:
             gen = ctl.rounds(P)
             try:
                 pending.append((th, gen, next(gen)))
@@ -255,6 +262,16 @@ class Episode:
         cast. Single rays travel as Python tuples (numpy costs more than it
         saves for a handful); sweeps over all directions as numpy blocks."""
         z, reach = self.spec.ray_height, self.spec.ray_range
+        if len(asks) == 1 and len(asks[0][1]) == 1:     # the commonest batch: one single ray
+            P, ((key, kind, ux, uy),) = asks[0]
+            if kind == RAY and not isinstance(ux, np.ndarray):
+                px, py = P.pos
+                r = pb.rayTestBatch(((px, py, z),), ((px + ux * reach, py + uy * reach, z),),
+                                    numThreads=1, physicsClientId=self.world.cid)[0]
+                stats = self.game.stats
+                stats["ray_calls"] += 1
+                stats["rays"] += 1
+                return [{key: (r[2] * reach, P.kind_to_tmpl_list[self.world.body_kind_list[r[0] + 1] + 1])}]
         frm: list = []
         to: list = []
         blocks = []          # array requests: (start, P, ux, uy, kind)
