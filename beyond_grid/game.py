@@ -31,7 +31,7 @@ from beyond_grid.level import Level
 from beyond_grid.perception import EnginePerception, gap_origins
 from beyond_grid.spec import GameSpec, ObjectSpec
 from beyond_grid._pybullet import pb
-from beyond_grid.world import DT, World, ray_arrays, rest_height
+from beyond_grid.world import DT, World, rest_height
 
 WORLD_CACHE = 8     # at least this many worlds kept per Game (one pybullet client, ~28 MB, each)
 PI = math.pi
@@ -108,7 +108,6 @@ class Episode:
                 th = Thing(len(self.things), kind, k, obj, body)
                 self.things.append(th)
                 lst.append(th)
-        self.body_thing = {th.body: th for th in self.things if th.body >= 0}
         self.chars = [th for th in self.things if th.obj.character is not None]
         self.movers = [th for th in self.things if th.obj.body == "dynamic" and th.body >= 0]
         # whether anything can hold things (then held positions need updating)
@@ -172,7 +171,6 @@ class Episode:
                 self.activate(th, x, y, facing)
 
     def _make_controllers(self):
-        spec = self.spec
         for th in self.things:
             ch = th.obj.character
             if ch is None:
@@ -369,19 +367,19 @@ class Episode:
         if d < 1e-9:
             return True
         reach = d + target.obj.footprint + 0.5
-        ux, uy = (tx - vx) / d, (ty - vy) / d
-        frm, to = ray_arrays(np.array([vx]), np.array([vy]), np.array([ux]), np.array([uy]),
-                             self.spec.ray_height, reach)
-        frac, ids = self.world.cast(frm, to)
+        k = reach / d
+        z = self.spec.ray_height
+        r = pb.rayTestBatch(((vx, vy, z),), ((vx + (tx - vx) * k, vy + (ty - vy) * k, z),),
+                            numThreads=1, physicsClientId=self.world.cid)[0]
+        hit, frac = r[0], r[2]
         self.game.stats["ray_calls"] += 1
         self.game.stats["rays"] += 1
-        hit = ids[0]
         if hit == -1:
             return target.body < 0 or target.held_by is not None
         if hit == target.body:
             return True
         # something solid in between, unless the target has no body and the hit is beyond it
-        return target.body < 0 and frac[0] * reach >= d
+        return target.body < 0 and frac * reach >= d
 
     def move(self, acts: dict):
         """The movement model: turn toward the target at the turn rate, and

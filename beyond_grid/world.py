@@ -236,19 +236,9 @@ def static_mesh(level) -> tuple[list, list]:
     return verts, idx
 
 
-def ray_arrays(ox: np.ndarray, oy: np.ndarray, dx: np.ndarray, dy: np.ndarray,
-               z: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
-    n = len(ox)
-    frm = np.empty((n, 3))
-    frm[:, 0], frm[:, 1], frm[:, 2] = ox, oy, z
-    to = np.empty((n, 3))
-    to[:, 0], to[:, 1], to[:, 2] = ox + dx * reach, oy + dy * reach, z
-    return frm, to
-
-
 def rest_height(obj: ObjectSpec) -> float:
     """Height of the object's centre when it stands on the ground."""
     return obj.height / 2 if obj.shape != "sphere" else obj.radius
 
 
-__all__ = ["World", "HZ", "DT", "ray_arrays", "rest_height", "static_mesh"]
+__all__ = ["World", "HZ", "DT", "rest_height", "static_mesh"]
