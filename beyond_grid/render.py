@@ -43,14 +43,7 @@ class Painter:
     def _static(self) -> Image.Image:
         img = Image.new("RGB", (self.w, self.h + BANNER), FLOOR)
         d = ImageDraw.Draw(img)
-        for cx, cy, hx, hy, _h in self.level.boxes:
-            x0, y0 = self.px(cx - hx, cy + hy)
-            x1, y1 = self.px(cx + hx, cy - hy)
-            d.rectangle([x0, y0, x1, y1], fill=WALL)
-        for cx, cy, r, _h in self.level.cylinders:
-            x0, y0 = self.px(cx - r, cy + r)
-            x1, y1 = self.px(cx + r, cy - r)
-            d.ellipse([x0, y0, x1, y1], fill=WALL)
+        self._walls(d)
         d.rectangle([0, 0, self.w, BANNER - 1], fill=(255, 255, 255))
         return img
 
@@ -69,7 +62,7 @@ class Painter:
                     x1, y1 = self.px(ox + (i + 1) * t.cell, oy + j * t.cell)
                     d.rectangle([x0 + 1, y0 + 1, x1 - 1, y1 - 1],
                                 fill=TILE_SET if ep.tiles[i, j] else TILE_CLEAR)
-            self._redraw_walls(d)
+            self._walls(d)  # again, over the tiles
         if trail and len(trail) > 1:
             d.line([self.px(x, y) for x, y in trail], fill=(90, 120, 220), width=2)
         # ghosts (goal regions, markers, cheese) under the solid things
@@ -83,8 +76,8 @@ class Painter:
                        f"t {secs:5.1f}s{extra}", fill=TEXT, font=self.font)
         return img
 
-    def _redraw_walls(self, d):
-        """Walls and pillars again, over the tiles."""
+    def _walls(self, d):
+        """Walls and pillars."""
         for cx, cy, hx, hy, _h in self.level.boxes:
             x0, y0 = self.px(cx - hx, cy + hy)
             x1, y1 = self.px(cx + hx, cy - hy)

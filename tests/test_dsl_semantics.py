@@ -13,6 +13,7 @@ from dsl.grammar import ALIGNED_DEGREES, DIRECTIONS, FAR
 from dsl.syntax import to_text
 from dsl.toyworld import Circle, ToyPerception, ToyWorld
 from tests.oracle import evaluate
+from tests.scenes import random_bodies
 from tests.programs import programs
 
 SIG = Signature.from_strings({"goal": "object", "cat": "object", "gone": "object",
@@ -301,16 +302,7 @@ def test_program_without_rays_is_a_plain_function():
 
 def random_world(seed):
     rng = np.random.default_rng(seed)
-    circles = {}
-    for h in range(4):
-        a = rng.uniform(0, 2 * math.pi)
-        circles[h] = Circle(float(rng.uniform(-8, 8)), float(rng.uniform(-8, 8)), float(rng.uniform(0.3, 0.8)),
-                            facing=(math.cos(a), math.sin(a)), template=int(rng.integers(-1, 2)),
-                            holds=int(rng.integers(1, 4)) if rng.random() < 0.5 else None)
-    boxes = []
-    for _ in range(int(rng.integers(0, 6))):
-        x, y = rng.uniform(-10, 10, 2)
-        boxes.append((float(x), float(y), float(x + rng.uniform(0.5, 3)), float(y + rng.uniform(0.5, 3))))
+    circles, boxes = random_bodies(rng, templates=2)
     tiles = {(int(i), int(j)) for i, j in rng.integers(-10, 10, (60, 2))}
     sensors = {"goal": 1, "cat": 2 if rng.random() < 0.7 else None, "gone": None,
                "empty": bool(rng.random() < 0.5), "power": float(rng.uniform(0, 5)),

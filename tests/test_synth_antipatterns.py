@@ -10,11 +10,12 @@ import pytest
 from dsl import Signature, typecheck
 from dsl.errors import DslError
 from dsl.syntax import Node, parse, to_text
-from dsl.toyworld import Circle, ToyPerception, ToyWorld
+from dsl.toyworld import ToyPerception, ToyWorld
 from synth.antipatterns import ANTIPATTERNS, NAMES, by_name
 from synth.enumerate import Enumerator, Grammar
 from synth.patterns import EXACT, AntipatternSet, Predicate, Schema
 from tests.oracle import evaluate
+from tests.scenes import random_bodies
 
 SIG = Signature.from_strings({"goal": "object", "cat": "object", "hot": "bool", "power": "float",
                               "wind": "vector"}, templates=["cheese"], features=["tiles", "equipment"])
@@ -126,16 +127,7 @@ def test_removes_its_example_and_keeps_the_neighbour(name):
 
 def random_world(seed):
     rng = np.random.default_rng(seed)
-    circles = {}
-    for h in range(4):
-        a = rng.uniform(0, 2 * math.pi)
-        circles[h] = Circle(float(rng.uniform(-8, 8)), float(rng.uniform(-8, 8)), float(rng.uniform(0.3, 0.8)),
-                            facing=(math.cos(a), math.sin(a)), template=int(rng.integers(-1, 1)),
-                            holds=int(rng.integers(1, 4)) if rng.random() < 0.5 else None)
-    boxes = []
-    for _ in range(int(rng.integers(0, 6))):
-        x, y = rng.uniform(-10, 10, 2)
-        boxes.append((float(x), float(y), float(x + rng.uniform(0.5, 3)), float(y + rng.uniform(0.5, 3))))
+    circles, boxes = random_bodies(rng, templates=1)
     wind = (0.0, 0.0) if rng.random() < 0.2 else (float(rng.normal()), float(rng.normal()))
     sensors = {"goal": 1, "cat": int(rng.integers(1, 3)) if rng.random() < 0.8 else None,
                "hot": bool(rng.random() < 0.5), "power": float(rng.choice([2.5, rng.uniform(0, 6)])),
