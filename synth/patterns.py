@@ -181,13 +181,16 @@ def branch_guards(node: Node, cache: dict) -> frozenset:
 
 
 @dataclass(frozen=True)
-class GuardRetest(Antipattern):
-    """`(if B X Y)` where X or Y tests B again: its value is already known there."""
+class BranchContext(Antipattern):
+    """A context-sensitive antipattern, decided at an `if` from what its
+    branches test."""
+    ops: frozenset = frozenset({"if"})
+    context: bool = True
 
-    def __post_init__(self):
-        super().__post_init__()
-        object.__setattr__(self, "ops", frozenset({"if"}))
-        object.__setattr__(self, "context", True)
+
+@dataclass(frozen=True)
+class GuardRetest(BranchContext):
+    """`(if B X Y)` where X or Y tests B again: its value is already known there."""
 
     def matches(self, node: Node, cache: dict) -> bool:
         guard = node.args[0]
@@ -196,13 +199,8 @@ class GuardRetest(Antipattern):
 
 
 @dataclass(frozen=True)
-class KnownComparison(Antipattern):
+class KnownComparison(BranchContext):
     """`(if (< A B) X Y)` where X tests `(< B A)`: false wherever X runs."""
-
-    def __post_init__(self):
-        super().__post_init__()
-        object.__setattr__(self, "ops", frozenset({"if"}))
-        object.__setattr__(self, "context", True)
 
     def matches(self, node: Node, cache: dict) -> bool:
         guard = node.args[0]
