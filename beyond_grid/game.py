@@ -28,7 +28,7 @@ from dsl.perception import GAP, RAY
 from beyond_grid import rules
 from beyond_grid.controllers import make_builtin
 from beyond_grid.level import Level
-from beyond_grid.perception import EnginePerception, gap_origins
+from beyond_grid.perception import EnginePerception
 from beyond_grid.spec import GameSpec, ObjectSpec
 from beyond_grid._pybullet import pb
 from beyond_grid.world import DT, World, rest_height
@@ -344,17 +344,23 @@ class Episode:
             row += 1
         for start, P, ux, uy, kind in blocks:
             px, py = P.pos
+            m = len(ux)
+            dx, dy = ux * reach, uy * reach
+            # rows: the centre rays, then for GAP the rays along the body's
+            # left and right edges (0.99 radius aside), as the single-ray path
+            f, t = frm_a[start:start + m], to_a[start:start + m]
+            f[:, 0], f[:, 1] = px, py
+            t[:, 0], t[:, 1] = px + dx, py + dy
             if kind == GAP:
-                ox, oy = gap_origins(px, py, ux, uy, P.radius)
-                ux, uy = np.tile(ux, 3), np.tile(uy, 3)
-            else:
-                ox, oy = px, py
-            e = start + len(ux)
-            frm_a[start:e, 0] = ox
-            frm_a[start:e, 1] = oy
+                off = 0.99 * P.radius
+                sx, sy = uy * off, ux * off
+                for side, (ox, oy) in enumerate(((px - sx, py + sy), (px + sx, py - sy)), 1):
+                    f = frm_a[start + side * m:start + (side + 1) * m]
+                    t = to_a[start + side * m:start + (side + 1) * m]
+                    f[:, 0], f[:, 1] = ox, oy
+                    t[:, 0], t[:, 1] = ox + dx, oy + dy
+            e = start + (3 * m if kind == GAP else m)
             frm_a[start:e, 2] = z
-            to_a[start:e, 0] = ox + ux * reach
-            to_a[start:e, 1] = oy + uy * reach
             to_a[start:e, 2] = z
         return self.world.cast(frm_a, to_a)
 

@@ -149,12 +149,4 @@ class EnginePerception:
         return self.ep.cast_rounds([(self, requests)])[0]
 
 
-def gap_origins(px, py, ux, uy, radius):
-    """Origins of GAP's three parallel rays: centre, left and right edge."""
-    off = 0.99 * radius
-    ox = np.concatenate([np.full(len(ux), px), px - uy * off, px + uy * off])
-    oy = np.concatenate([np.full(len(ux), py), py + ux * off, py - ux * off])
-    return ox, oy
-
-
-__all__ = ["EnginePerception", "gap_origins", "GAP"]
+__all__ = ["EnginePerception", "GAP"]
