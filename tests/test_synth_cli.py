@@ -97,9 +97,11 @@ def test_list_antipatterns_and_counts():
 
 def test_ctrl_c_ends_cleanly_with_everything_written(spec_file, tmp_path):
     out = tmp_path / "cut"
+    # A shell ignores SIGINT in what it starts in the background (`make test &`), and
+    # Python keeps an inherited SIG_IGN: give the search the terminal's default back.
     proc = subprocess.Popen(CLI + ["search", spec_file, "--minutes", "5", "--workers", "2", "--out", str(out),
                                    "--no-pictures"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.time() + 60
         while time.time() < deadline:
