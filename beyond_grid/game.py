@@ -61,14 +61,13 @@ class Thing:
 
 
 class CharState:
-    __slots__ = ("speed", "turn", "controller", "perception", "action", "is_policy")
+    __slots__ = ("speed", "turn", "controller", "perception", "is_policy")
 
     def __init__(self, speed, turn, controller, perception, is_policy):
         self.speed = speed
         self.turn = turn          # radians per frame
         self.controller = controller
         self.perception = perception
-        self.action = None
         self.is_policy = is_policy
 
 
@@ -111,7 +110,7 @@ class Episode:
         self.chars = [th for th in self.things if th.obj.character is not None]
         self.movers = [th for th in self.things if th.obj.body == "dynamic" and th.body >= 0]
         # whether anything can hold things (then held positions need updating)
-        self.holders = any(e.kind == "pickup" for ev in spec.events for e in ev.effects)
+        self.holders = "equipment" in spec.features
         self.plan = game.plan
         self.policy_team = spec.policy_object.team or "player"
         self.teams = sorted({o.team for o in spec.objects if o.team} | {self.policy_team})
@@ -141,7 +140,6 @@ class Episode:
         self._still = 0
         self._last_state = None
         self.tiles = self.level.tile_set.copy() if self.level.tile_set is not None else None
-        self.tiles_left = int(self.tiles.sum()) if self.tiles is not None else 0
         for th in self.things:
             th.alive = False
             th.held_by = th.holding = None
@@ -164,8 +162,7 @@ class Episode:
             for th, pl in zip(things, places):
                 x, y, facing = pl.x, pl.y, (pl.fx, pl.fy)
                 if redraw and obj.spawn.mode != "at":
-                    th.alive = False                      # not an obstacle to its own new place
-                    xy = rules.spawn_point(self, obj, k=th.k)
+                    xy = rules.spawn_point(self, obj, k=th.k, exclude=th)
                     if xy is not None:
                         x, y = xy
                 self.activate(th, x, y, facing)
@@ -200,20 +197,21 @@ class Episode:
     def deactivate(self, th: Thing):
         if th.holding is not None:
             rules.release(self, th, 0.0, 0.0, force=True)
+        self.detach(th)
+        th.alive = False
+        self.world.park(th.obj.name, th.body, th.k)
+
+    def detach(self, th: Thing):
+        """Out of its holder's hands, if it was held."""
         if th.held_by is not None:
             self.things[th.held_by].holding = None
             th.held_by = None
-        th.alive = False
-        self.world.park(th.obj.name, th.body, th.k)
 
     def hide_body(self, th: Thing):
         """Take a held object's body out of the physics (it rides its holder)."""
         self.world.park(th.obj.name, th.body, th.k)
 
     # --- per frame ----------------------------------------------------------------
-    def live_characters(self):
-        return [th for th in self.things if th.alive and th.char is not None]
-
     def decide(self, external: dict | None = None) -> dict:
         """Every live character's action this frame, {thing index: action}.
         `external` overrides the policy's characters (for RL)."""
@@ -307,9 +305,7 @@ class Episode:
         if blocks:
             frac, ids = self._cast_blocks(frm, to, blocks, n, z, reach)
         else:
-            res = pb.rayTestBatch(frm, to, numThreads=1, physicsClientId=self.world.cid)
-            frac = [r[2] for r in res]
-            ids = [r[0] for r in res]
+            frac, ids = self.world.cast(frm, to)
         stats = self.game.stats
         stats["ray_calls"] += 1
         stats["rays"] += n
@@ -397,7 +393,6 @@ class Episode:
         for idx, act in acts.items():
             th = things[idx]
             ch = th.char
-            ch.action = act
             tx, ty, fwd, _use = act
             fx, fy = turn_toward(th.fx, th.fy, tx, ty, ch.turn)
             th.fx, th.fy = fx, fy
@@ -413,12 +408,8 @@ class Episode:
         get_pose = pb.getBasePositionAndOrientation
         get_velocity = pb.getBaseVelocity
         cid = self.world.cid
-        held = False
         for th in self.movers:
-            if not th.alive:
-                continue
-            if th.held_by is not None:
-                held = True
+            if not th.alive or th.held_by is not None:
                 continue
             x, y, z = get_pose(th.body, physicsClientId=cid)[0]
             th.pos = (x, y)
@@ -429,7 +420,7 @@ class Episode:
                 sp = math.hypot(vel[0], vel[1])
                 if sp > 0.1:
                     th.fx, th.fy = vel[0] / sp, vel[1] / sp
-        if held or self.holders:
+        if self.holders:
             for th in self.things:
                 if th.held_by is not None:
                     holder = self.things[th.held_by]

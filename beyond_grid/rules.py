@@ -9,6 +9,7 @@ kind (its first live instance).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from beyond_grid.spec import Clause, Event
 
@@ -113,20 +114,22 @@ def release(ep, holder, vx: float, vy: float, ahead: float = 0.05, force: bool =
     return item
 
 
-def spawn_point(ep, obj, near=None, k: int = 0):
+def spawn_point(ep, obj, near=None, k: int = 0, exclude=None):
     """Where a new `obj` (pool slot `k`) may appear now: the level's rule for
-    it, clear of every live object; None if the level has no room. A kind
+    it, clear of every live object but `exclude` (the thing being moved:
+    no obstacle to its own new place); None if the level has no room. A kind
     with fixed points goes back to its point."""
     if obj.spawn.mode == "at":
         return obj.spawn.points[k % len(obj.spawn.points)]
-    placed = [(t.pos[0], t.pos[1], t.obj.footprint) for t in ep.things if t.alive and t.held_by is None]
+    placed = []
     others: dict = {}
     for t in ep.things:
-        if t.alive:
+        if t.alive and t is not exclude:
+            if t.held_by is None:
+                placed.append((t.pos[0], t.pos[1], t.obj.footprint))
             others.setdefault(t.obj.name, []).append(t.pos)
     spawn = obj.spawn
     if near is not None:
-        from dataclasses import replace
         spawn = replace(spawn, near=near)
     return ep.level.sample_point(ep.rng, obj.footprint, spawn, placed, others)
 
@@ -176,12 +179,8 @@ def apply(ep, clause: Clause, bound: dict):
         th = resolve(ep, a["of"], bound)
         if th is None:
             return
-        if th.held_by is not None:
-            ep.things[th.held_by].holding = None
-            th.held_by = None
-        saved_alive, th.alive = th.alive, False        # not an obstacle to itself
-        xy = spawn_point(ep, th.obj, k=th.k)
-        th.alive = saved_alive
+        ep.detach(th)
+        xy = spawn_point(ep, th.obj, k=th.k, exclude=th)
         if xy is not None:
             ang = ep.rng.uniform(0, 2 * math.pi)
             ep.activate(th, xy[0], xy[1], (math.cos(ang), math.sin(ang)))
@@ -374,7 +373,6 @@ def _tiles(ep):
             ij = ep.level.tile_index(*th.pos)
             if ij is not None and ep.tiles[ij]:
                 ep.tiles[ij] = False
-                ep.tiles_left -= 1
                 if team_of(th, ep) == ep.policy_team:
                     ep.scores[ep.policy_team] += t.reward
                     ep.frame_reward += t.reward

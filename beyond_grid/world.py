@@ -43,6 +43,7 @@ class World:
     def __init__(self, spec: GameSpec, level: Level):
         self.spec = spec
         self.level = level
+        self._kind_index = {o.name: i for i, o in enumerate(spec.objects)}
         self.cid = connect_direct()
         c = self.cid
         pb.setGravity(0, 0, 0, physicsClientId=c)     # planar: nothing falls, nothing needs a floor
@@ -116,7 +117,7 @@ class World:
         return body
 
     def park_position(self, kind: str, k: int) -> list[float]:
-        i = [o.name for o in self.spec.objects].index(kind)
+        i = self._kind_index[kind]
         return [1000.0 + 3.0 * k, 1000.0 + 3.0 * i, PARK_Z]
 
     # --- per rollout ------------------------------------------------------------
@@ -148,16 +149,10 @@ class World:
     def step(self):
         pb.stepSimulation(physicsClientId=self.cid)
 
-    def position(self, body: int) -> tuple[float, float, float]:
-        return pb.getBasePositionAndOrientation(body, physicsClientId=self.cid)[0]
-
-    def velocity(self, body: int) -> tuple[float, float, float]:
-        return pb.getBaseVelocity(body, physicsClientId=self.cid)[0]
-
     def cast(self, frm: np.ndarray, to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Hit fractions and hit body ids (-1: nothing), as lists, of rays
-        frm -> to, (N, 3) float64 arrays, in as few pybullet calls as its
-        limit allows."""
+        frm -> to ((N, 3) float64 arrays, or lists of (x, y, z)), in as few
+        pybullet calls as its limit allows."""
         n = len(frm)
         if n <= MAX_RAYS:
             res = pb.rayTestBatch(frm, to, numThreads=1, physicsClientId=self.cid)
@@ -166,11 +161,6 @@ class World:
             for s in range(0, n, MAX_RAYS):
                 res.extend(pb.rayTestBatch(frm[s:s + MAX_RAYS], to[s:s + MAX_RAYS], numThreads=1,
                                            physicsClientId=self.cid))
-        return [r[2] for r in res], [r[0] for r in res]
-
-    def cast_list(self, frm: list, to: list) -> tuple[list, list]:
-        """`cast` for a few rays given as lists of (x, y, z) tuples."""
-        res = pb.rayTestBatch(frm, to, numThreads=1, physicsClientId=self.cid)
         return [r[2] for r in res], [r[0] for r in res]
 
     def close(self):

@@ -130,8 +130,7 @@ def test_held_objects_leave_physics_and_follow_the_holder(open_game):
         ep.step()
     assert ball.pos == bot.pos
     # parked: no collisions, invisible to rays
-    assert pb.getCollisionFilterGroupMask if hasattr(pb, "getCollisionFilterGroupMask") else True
-    frac, ids = ep.world.cast_list([(bot.pos[0], bot.pos[1], 0.25)], [(bot.pos[0] + 5, bot.pos[1], 0.25)])
+    frac, ids = ep.world.cast([(bot.pos[0], bot.pos[1], 0.25)], [(bot.pos[0] + 5, bot.pos[1], 0.25)])
     assert ids[0] != ball.body
 
 
