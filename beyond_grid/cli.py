@@ -126,13 +126,15 @@ def cmd_play(args) -> int:
 
 
 def cmd_render(args) -> int:
-    from beyond_grid.render import record
+    from beyond_grid.render import check_output, record
     game = _game(args.game)
     text, origin = _policy_text(game, args.policy)
     policy = game.compile(text, origin=origin)
     out = args.output
-    if not out.lower().endswith((".gif", ".mp4", ".png")):
-        raise CliError(f"-o {out}: the output must end in .gif, .mp4 or .png")
+    try:
+        check_output(out)
+    except ValueError as exc:
+        raise CliError(f"-o {exc}") from None
     if args.every < 1:
         raise CliError(f"--every must be at least 1, got {args.every}")
     _check_writable(out)

@@ -123,15 +123,28 @@ def _fmt(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else f"{v:.1f}"
 
 
+def check_output(out: str | Path) -> str:
+    """The suffix of a picture file `record` can write (before any rollout);
+    ValueError naming what is wrong otherwise."""
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".gif", ".mp4", ".png"):
+        raise ValueError(f"{out}: the output must end in .gif, .mp4 or .png")
+    if suffix == ".mp4":
+        try:
+            import imageio.v2  # noqa: F401
+        except ImportError:  # pragma: no cover - depends on the install
+            raise ValueError(f"{out}: writing .mp4 needs the 'viz' extra "
+                             "(pip install 'beyond-grid[viz]')") from None
+    return suffix
+
+
 def record(game, policy, seed: int, out: str | Path, every: int = 3, frame: int | None = None,
            progress=None) -> dict:
     """Play `policy` on `seed` and write `out`: an animated .gif or .mp4 (one
     picture every `every` frames, played back in real time) or a still .png
     (the frame `frame`, default the last, with the path so far)."""
     out = Path(out)
-    suffix = out.suffix.lower()
-    if suffix not in (".gif", ".mp4", ".png"):
-        raise ValueError(f"{out}: the output must end in .gif, .mp4 or .png")
+    suffix = check_output(out)
     ep = game.episode(seed, policy)
     painter = Painter(ep.level)
     pictures = []
@@ -155,11 +168,8 @@ def record(game, policy, seed: int, out: str | Path, every: int = 3, frame: int 
         pictures[0].save(out, save_all=True, append_images=pictures[1:], duration=duration, loop=0,
                          optimize=False)
     else:
-        try:
-            import imageio.v2 as imageio
-            import numpy as np
-        except ImportError as exc:  # pragma: no cover - depends on the install
-            raise ValueError("writing .mp4 needs the 'viz' extra (pip install 'beyond-grid[viz]')") from exc
+        import imageio.v2 as imageio
+        import numpy as np
         with imageio.get_writer(out, fps=HZ / every, macro_block_size=1) as w:
             for p in pictures:
                 w.append_data(np.asarray(p))
