@@ -132,7 +132,6 @@ class CompiledPolicy:
     rounds: Callable    # the same as a generator yielding its ray requests, or
                         # None when the policy casts no rays (then call fn)
     source: str         # the generated Python, for reading and debugging
-    sensors: frozenset[str]
 
     @property
     def text(self) -> str:
@@ -159,7 +158,6 @@ class _Codegen:
         self.ray_keys: dict[tuple[int, Node], int] = {}
         self._free0: dict[Node, bool] = {}
         self._depth: dict[Node, int] = {}
-        self.sensors: set[str] = set()
         self.leaves = 0
         self.emitters = {
             "2.5": self.e_const, "x2": self.e_x2, "*": self.e_mul,
@@ -368,7 +366,6 @@ class _Codegen:
         return self.assign(ind, f"(None if {o} is None else P.equipped({o}))", "o")
 
     def e_sensor(self, node, env, ind):
-        self.sensors.add(node.op)
         t = self.sig.sensors[node.op]
         if t is Type.OBJECT:
             return self.assign(ind, f"P.obj({node.op!r})", "o")
@@ -560,12 +557,13 @@ class _Codegen:
 
 def compile_node(node: Node, sig: Signature, *, checked: bool = False) -> CompiledPolicy:
     """Compile a program tree (type-checked here unless `checked`)."""
+    ops = {n.op for n in node.walk()}
     if not checked:
-        typecheck(node, sig)
-    if any(n.op == HOLE for n in node.walk()):
+        typecheck(node, sig)     # rejects holes too
+    elif HOLE in ops:
         raise DslError("a sketch with a HOLE cannot run; fill the hole first")
     gen = _Codegen(sig)
-    staged = any(n.op in RAY_RULES for n in node.walk())
+    staged = not ops.isdisjoint(RAY_RULES)
     gen.program(node)
     head = ["def _policy(P):", "    px, py = P.pos", "    fx, fy = P.facing"]
     if staged:
@@ -580,7 +578,7 @@ def compile_node(node: Node, sig: Signature, *, checked: bool = False) -> Compil
     if staged:
         exec(compile(source.replace("ROUND(", "(yield "), name, "exec"), scope)
         rounds = scope["_policy"]
-    return CompiledPolicy(node, direct, rounds, source, frozenset(gen.sensors))
+    return CompiledPolicy(node, direct, rounds, source)
 
 
 def compile_program(program: str | Node, sig: Signature, origin: str = "program") -> CompiledPolicy:

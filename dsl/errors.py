@@ -36,8 +36,3 @@ class DslError(Exception):
                 src = lines[self.line - 1]
                 text += f"\n  {src}\n  {' ' * (self.col - 1)}^"
         return text
-
-    def with_origin(self, origin: str) -> "DslError":
-        """The same error, attributed to `origin` (a file name, say)."""
-        return DslError(self.message, source=self.source, line=self.line,
-                        col=self.col, origin=origin)

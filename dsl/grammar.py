@@ -44,6 +44,11 @@ class Rule:
     def is_terminal(self) -> bool:
         return not self.args
 
+    def arity_error(self, got: int) -> str:
+        """The message for a use of this construct with `got` arguments."""
+        want = " ".join(str(t) for t in self.args)
+        return f"'{self.name}' takes {self.arity} argument(s) ({want}), got {got}"
+
 
 RULES: tuple[Rule, ...] = (
     # actions

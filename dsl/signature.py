@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from dsl.errors import DslError
-from dsl.grammar import BY_NAME, FEATURES, HOLE, LAMBDA_VAR, Rule, RULES
+from dsl.grammar import BY_NAME, FEATURES, HOLE, Rule, RULES
 from dsl.types import SENSOR_TYPES, Type, parse_type
 
 
@@ -68,16 +68,10 @@ class Signature:
 
     def rules(self) -> tuple[Rule, ...]:
         """The core constructs available in this game."""
-        return tuple(r for r in RULES if r.requires is None or r.requires in self.features)
+        return tuple(r for r in RULES if self.has(r))
 
     def has(self, rule: Rule) -> bool:
         return rule.requires is None or rule.requires in self.features
 
-    def describe(self) -> str:
-        lines = [f"{n}: {t}" for n, t in self.sensors.items()]
-        if self.templates:
-            lines.append("templates: " + ", ".join(self.templates))
-        return "\n".join(lines)
 
-
-__all__ = ["Signature", "LAMBDA_VAR"]
+__all__ = ["Signature"]

@@ -91,7 +91,7 @@ def pretty(node: Node, width: int = 72, indent: int = 0) -> str:
 _TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s()]+")
 
 
-def _tokens(text: str, origin: str):
+def _tokens(text: str):
     line, col = 1, 1
     pos = 0
     while pos < len(text):
@@ -114,14 +114,14 @@ def parse(text: str, origin: str = "program") -> Node:
 
     Raises DslError naming line and column.
     """
-    toks = list(_tokens(text, origin))
+    toks = list(_tokens(text))
     i = 0
 
     def fail(msg: str, line: int, col: int):
         raise DslError(msg, source=text, line=line, col=col, origin=origin)
 
     def atom(tok: str, line: int, col: int) -> Node:
-        if tok.startswith(HOLE):
+        if tok == HOLE or tok.startswith(HOLE + ":"):
             _, _, tname = tok.partition(":")
             t = parse_type(tname) if tname else None
             if t is None:
@@ -157,8 +157,7 @@ def parse(text: str, origin: str = "program") -> Node:
         if not args:
             rule = BY_NAME.get(head)
             if rule is not None and rule.args:
-                want = " ".join(str(t) for t in rule.args)
-                fail(f"'{head}' takes {rule.arity} argument(s) ({want}), got 0", line, col)
+                fail(rule.arity_error(0), line, col)
             fail(f"'({head})' has no arguments; write '{head}' alone", line, col)
         return Node(head, tuple(args), pos=(line, col))
 

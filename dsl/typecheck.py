@@ -30,7 +30,6 @@ class _Checker:
         self.allow_holes = allow_holes
         self.source = source
         self.origin = origin
-        self.holes: list[Node] = []
 
     def fail(self, msg: str, node: Node):
         raise _err(msg, node, self.source, self.origin)
@@ -51,15 +50,13 @@ class _Checker:
         if op == HOLE:
             if not self.allow_holes:
                 self.fail(f"a hole ({HOLE}:{node.hole}) is only allowed in a sketch", node)
-            self.holes.append(node)
             return node.hole
         rule = BY_NAME.get(op)
         if rule is not None and self.sig.has(rule):
             if len(node.args) != rule.arity:
-                want = " ".join(str(t) for t in rule.args) or "no arguments"
                 if rule.arity == 0:
                     self.fail(f"'{op}' is a terminal and takes no arguments; write '{op}' alone", node)
-                self.fail(f"'{op}' takes {rule.arity} argument(s) ({want}), got {len(node.args)}", node)
+                self.fail(rule.arity_error(len(node.args)), node)
             if op == LAMBDA_VAR and not in_lambda:
                 self.fail(f"'{LAMBDA_VAR}' is only defined inside maxDirection", node)
             for k, (arg, want) in enumerate(zip(node.args, rule.args), 1):

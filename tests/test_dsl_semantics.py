@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from dsl import Signature, compile_program
 from dsl.compiler import direction_offsets
 from dsl.grammar import ALIGNED_DEGREES, DIRECTIONS, FAR
-from dsl.syntax import to_text
+from dsl.syntax import parse, to_text
 from dsl.toyworld import Circle, ToyPerception, ToyWorld
 from tests.oracle import evaluate
 from tests.scenes import random_bodies
@@ -50,12 +50,11 @@ def direction(text, **kw):
     return round(tx, 9), round(ty, 9)
 
 
-def scalar(text, **kw):
-    """A float expression's value, read through `(if (< X c) ...)` probes is
-    clumsy; instead compile a program whose chosen branch reveals it."""
-    P = perceive(world(), **kw)
-    from dsl.syntax import parse
-    return evaluate(parse(text), P, SIG)
+def scalar(text, w=None, **kw):
+    """A non-action expression's value, by the direct reading of the docs
+    (tests/oracle.py) in world `w` (default: the standard one); the compiler
+    is held to the same reading by the random comparison at the end."""
+    return evaluate(parse(text), perceive(w or world(), **kw), SIG)
 
 
 # --- actions -----------------------------------------------------------------
@@ -181,19 +180,14 @@ def test_rundist_sees_only_a_first_hit_of_its_template():
     assert scalar("(rundist (dir self) cheese)") == 30.0                 # wall first
     w = world()
     w.circles[CAT].x = 5.0                                               # cat hides the wall
-    assert evaluate_in(w, "(rundist (dir self) cattle)") == pytest.approx(4.5)
-
-
-def evaluate_in(w, text):
-    from dsl.syntax import parse
-    return evaluate(parse(text), perceive(w), SIG)
+    assert scalar("(rundist (dir self) cattle)", w) == pytest.approx(4.5)
 
 
 def test_gap_is_body_wide_clearance():
     w = world()
     w.circles[CAT].x, w.circles[CAT].y = 5.0, 0.8    # beside the centre line, inside body width
-    assert evaluate_in(w, "(raydist (dir self))") == pytest.approx(9.0)
-    assert evaluate_in(w, "(gap (dir self))") < 9.0
+    assert scalar("(raydist (dir self))", w) == pytest.approx(9.0)
+    assert scalar("(gap (dir self))", w) < 9.0
 
 
 def test_maxdirection_samples_relative_to_facing_with_tie_break():

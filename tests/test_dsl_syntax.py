@@ -2,7 +2,7 @@
 import pytest
 from hypothesis import given, settings
 
-from dsl import DslError, Signature, Type, compile_program, hole, parse, pretty, size, to_text, typecheck
+from dsl import DslError, Signature, Type, compile_node, compile_program, hole, parse, pretty, size, to_text, typecheck
 from dsl.grammar import BY_NAME, RULES
 from tests.programs import expressions, programs
 
@@ -139,6 +139,15 @@ def test_holes_only_in_sketches():
         parse("(go HOLE:colour)")
     with pytest.raises(DslError, match="must be vector, got float"):
         typecheck(parse("(go HOLE:float)"), SIG, allow_holes=True)
+    with pytest.raises(DslError, match="cannot run"):
+        compile_node(parse("(go HOLE:vector)"), SIG, checked=True)
+
+
+def test_a_sensor_may_begin_with_hole():
+    # only HOLE and HOLE:type are holes; a name like HOLEY is an ordinary sensor
+    sig = Signature.from_strings({"HOLEY": "object"})
+    node = parse("(goto HOLEY)")
+    assert node.args[0].op == "HOLEY" and typecheck(node, sig) is not None
 
 
 def test_unknown_numeric_constant():

@@ -28,10 +28,7 @@ events:
 """
 
 
-def load(text=GOOD, **replace):
-    for old, new in replace.items():
-        assert old.replace("_", " ") in text or old in text
-        text = text.replace(old, new)
+def load(text=GOOD):
     return parse_spec(text, "tiny.yaml")
 
 
