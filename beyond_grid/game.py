@@ -525,13 +525,10 @@ class Game:
 
     @property
     def eval_seeds(self) -> list[int]:
-        """The seeds a policy's score is the minimum over."""
-        return list(range(1, self.spec.seeds + 1))
+        return self.spec.eval_seeds
 
     def heldout_seeds(self, n: int | None = None) -> list[int]:
-        """Seeds never used in evaluation, for checking generalisation."""
-        n = self.spec.seeds if n is None else n
-        return list(range(100_001, 100_001 + n))
+        return self.spec.heldout_seeds(n)
 
     def level(self, seed: int) -> Level:
         lv = self._levels.get(seed)

@@ -171,6 +171,16 @@ class GameSpec:
             feats.add("equipment")
         return frozenset(feats)
 
+    @property
+    def eval_seeds(self) -> list[int]:
+        """The seeds a policy's score is the minimum over."""
+        return list(range(1, self.seeds + 1))
+
+    def heldout_seeds(self, n: int | None = None) -> list[int]:
+        """Seeds never used in evaluation, for checking generalisation."""
+        n = self.seeds if n is None else n
+        return list(range(100_001, 100_001 + n))
+
     def signature(self, role: str | None = None) -> Signature:
         """The DSL names available to the character kind `role` (default: the
         one the policy under test drives)."""

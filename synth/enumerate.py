@@ -23,6 +23,7 @@ leaves the goal type alone.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import product
 from typing import Iterator
 
@@ -47,9 +48,15 @@ class Grammar:
         leaves = tuple(sig.sensors.items()) + tuple((t, Type.TEMPLATE) for t in sig.templates)
         return cls(tuple(sig.rules()), leaves, goal)
 
-    @property
+    @cached_property
     def compound(self) -> tuple[Rule, ...]:
         return tuple(r for r in self.rules if r.args)
+
+    @cached_property
+    def types(self) -> frozenset:
+        """Every type a construct or leaf takes or gives."""
+        types = {r.ret for r in self.rules} | {t for _, t in self.leaves}
+        return frozenset(types | {t for r in self.rules for t in r.args})
 
     def lambda_types(self) -> frozenset:
         """Types an expression inside a binder's argument can have: the binders'
@@ -129,9 +136,7 @@ class Enumerator:
         self.ap = antipatterns
         self.lam = grammar.lambda_types()
         self.over = grammar.overheads()
-        types = {r.ret for r in grammar.rules} | {t for _, t in grammar.leaves}
-        types |= {t for r in grammar.rules for t in r.args}
-        self.types = sorted(types, key=lambda t: (t is not grammar.goal, t.value))
+        self.types = sorted(grammar.types, key=lambda t: (t is not grammar.goal, t.value))
         self.bank: dict[tuple[Type, bool], list[list[Node]]] = {
             (t, o): [[]] for t in self.types for o in (False, True)}
         self.size = 0              # sizes complete in the bank
@@ -140,10 +145,6 @@ class Enumerator:
         self.built: list[int] = [0]
         self.goal_built: list[int] = [0]
         self.considered = 0        # expressions formed (kept or pruned)
-
-    @classmethod
-    def for_signature(cls, sig: Signature, antipatterns=None) -> "Enumerator":
-        return cls(Grammar.of(sig), antipatterns)
 
     # --- the bank ------------------------------------------------------------
     def _level(self, n: int, max_size: int | None) -> Iterator[Node]:
@@ -237,9 +238,7 @@ def count_expressions(grammar: Grammar, max_size: int) -> dict:
     (the "without antipatterns" column; feasible far beyond what can be
     enumerated). Returns {(type, open): [count at size 0, 1, ...]}."""
     lam = grammar.lambda_types()
-    types = {r.ret for r in grammar.rules} | {t for _, t in grammar.leaves}
-    types |= {t for r in grammar.rules for t in r.args}
-    counts = {(t, o): [0] * (max_size + 1) for t in types for o in (False, True)}
+    counts = {(t, o): [0] * (max_size + 1) for t in grammar.types for o in (False, True)}
     for r in grammar.rules:
         if not r.args:
             is_open = r.name == LAMBDA_VAR

@@ -27,8 +27,6 @@ import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
-from dsl import compile_program
-
 COMPILED_CACHE = 64     # programs kept compiled per worker
 
 
@@ -93,8 +91,7 @@ class Evaluator:
     def _policy(self, program: str):
         pol = self._compiled.get(program)
         if pol is None:
-            pol = self._compiled[program] = compile_program(program, self.game.signature,
-                                                            origin="candidate")
+            pol = self._compiled[program] = self.game.compile(program, origin="candidate")
             if len(self._compiled) > COMPILED_CACHE:
                 self._compiled.popitem(last=False)
         else:

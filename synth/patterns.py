@@ -10,7 +10,7 @@ Three forms:
 
 * `Schema`: an S-expression with metavariables, `(not (not ?A))`. `?X` matches
   any sub-tree and must match equal sub-trees where it repeats; `_` matches
-  anything. An optional `where(bindings)` adds a condition.
+  anything.
 * `Predicate`: a function of the node, for what a schema cannot say
   (commutative argument order, "a constant", "does not mention #0").
 * `GuardRetest` / `KnownComparison`: context-sensitive ones, decided when an
@@ -127,10 +127,8 @@ def _match(pat: Node, node: Node, env: dict) -> bool:
 
 @dataclass(frozen=True)
 class Schema(Antipattern):
-    """Matches any of `texts`; `where(env)` (bindings by metavariable name)
-    must also hold when given."""
+    """Matches any of `texts`."""
     texts: tuple[str, ...] = ()
-    where: Callable | None = None
     trees: tuple = field(default=(), compare=False)
 
     def __post_init__(self):
@@ -149,7 +147,7 @@ class Schema(Antipattern):
             if t.op != node.op:
                 continue
             env: dict = {}
-            if _match(t, node, env) and (self.where is None or self.where(env)):
+            if _match(t, node, env):
                 return True
         return False
 
@@ -230,7 +228,6 @@ class AntipatternSet:
         if unknown:
             raise KeyError(f"unknown antipattern(s) {sorted(unknown)}; known: {', '.join(names)}")
         facts = facts or {}
-        self.all = patterns
         self.active = [p for p in patterns if p.name not in set(disabled) and p.applies(facts)]
         self.counts = {p.name: 0 for p in patterns}
         self.cache: dict = {}

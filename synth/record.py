@@ -33,12 +33,10 @@ class Recorder:
         self.stream = stream
         self.quiet = quiet
         self.points: list[tuple[float, float]] = []
-        self.last: dict | None = None
 
     def __call__(self, rec: dict):
         self.history.write(json.dumps(rec) + "\n")
         self.history.flush()
-        self.last = rec
         event = rec["event"]
         if event == "best":
             self.points.append((rec["elapsed"], rec["best_score"]))

@@ -101,21 +101,18 @@ def _finite(x):
 
 
 class Search:
-    def __init__(self, spec, config: SearchConfig, on_record: Callable[[dict], None] | None = None,
-                 extra_antipatterns=()):
+    def __init__(self, spec, config: SearchConfig, on_record: Callable[[dict], None] | None = None):
         config.check()
         self.spec = spec
         self.cfg = config
         self.on_record = on_record or (lambda rec: None)
         facts = {"has_use": spec.has_use}
-        patterns = list(ANTIPATTERNS if config.antipatterns else ()) + list(extra_antipatterns)
+        patterns = list(ANTIPATTERNS if config.antipatterns else ())
         self.ap = AntipatternSet(patterns, disabled=config.disabled if config.antipatterns else (),
                                  facts=facts)
-        self.sig = spec.signature()
-        self.enum = Enumerator(Grammar.of(self.sig), self.ap)
+        self.enum = Enumerator(Grammar.of(spec.signature()), self.ap)
         self.filter = StaticFilter(spec.has_use)
-        all_seeds = list(range(1, spec.seeds + 1))
-        self.seeds = all_seeds[: config.seeds] if config.seeds else all_seeds
+        self.seeds = spec.eval_seeds[: config.seeds] if config.seeds else spec.eval_seeds
         self.order = SeedOrder(self.seeds, learned=config.seed_order == "learned")
         self.best: Best | None = None
         self.c = dict(candidates=0, tested=0, cut=0, rollouts=0, wasted=0, frames=0, errors=0,
@@ -284,8 +281,10 @@ class Search:
         self._emit("start", game=self.spec.name, config=asdict(cfg), seeds=self.seeds,
                    antipatterns=self.ap.names(), has_use=self.spec.has_use,
                    reward_per_frame=self.spec.reward_per_frame)
-        pool = make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers, cfg.bound_stop,
-                         cfg.address)
+        def new_pool():
+            return make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers, cfg.bound_stop,
+                             cfg.address)
+        pool = new_pool()
         slots = max(1, pool.workers)
         self.max_active = 2 * slots
         self.active: dict[int, Candidate] = {}
@@ -323,8 +322,7 @@ class Search:
             if self.best is not None and cfg.heldout:
                 if pool.pending():
                     pool.close()
-                    pool = make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers,
-                                     cfg.bound_stop, cfg.address)
+                    pool = new_pool()
                 heldout = self._score_heldout(pool)
         except KeyboardInterrupt:
             self.stop_reason = "interrupted"
@@ -341,8 +339,7 @@ class Search:
 
     def _score_heldout(self, pool) -> dict:
         """The best program on seeds the search never used, all in parallel."""
-        from beyond_grid.game import Game
-        seeds = Game(self.spec).heldout_seeds(len(self.seeds))
+        seeds = self.spec.heldout_seeds(len(self.seeds))
         for s in seeds:
             pool.submit(Rollout(-1, self.best.program, s))
         got = {}
@@ -361,9 +358,9 @@ def _summary(seeds, scores) -> dict:
             "mean": round(sum(scores) / len(scores), 4)}
 
 
-def search(spec, config: SearchConfig, on_record=None, extra_antipatterns=()) -> SearchResult:
+def search(spec, config: SearchConfig, on_record=None) -> SearchResult:
     """Run one search (see `Search`)."""
-    return Search(spec, config, on_record, extra_antipatterns).run()
+    return Search(spec, config, on_record).run()
 
 
 __all__ = ["Best", "Search", "SearchConfig", "SearchResult", "search"]

@@ -167,14 +167,26 @@ def expected_best(rows):
     return best
 
 
-def test_early_termination_finds_what_full_evaluation_finds(tiny, brute):
+@pytest.fixture(scope="module")
+def serial(tiny):
+    """The default search in this process: (result, records)."""
+    return run(tiny, workers=0)
+
+
+@pytest.fixture(scope="module")
+def serial_heldout(tiny):
+    """The same with held-out scoring: the reference for other backends."""
+    return summary(run(tiny, workers=0, heldout=True)[0])
+
+
+def test_early_termination_finds_what_full_evaluation_finds(tiny, brute, serial):
     i, text, score = expected_best(brute)
     assert score > 0 and len(brute) == 34
     # the set has ties (the earliest must win them) and more than one improvement
     assert len({min(s) for _t, s in brute}) < len(brute)
     assert len({min(s) for _t, s in brute[: i + 1]}) > 2
     full, _ = run(tiny, workers=0, early_stop=False)
-    fast, records = run(tiny, workers=0)
+    fast, records = serial
     fixed, _ = run(tiny, workers=0, seed_order="fixed", bound_stop=False)
     for res in (full, fast, fixed):
         assert (res.best.index, res.best.program, res.best.score) == (i, text, score)
@@ -190,9 +202,9 @@ def test_early_termination_finds_what_full_evaluation_finds(tiny, brute):
     assert records[0]["event"] == "start" and records[-1]["event"] == "end"
 
 
-def test_every_new_best_was_scored_in_full(tiny, brute):
+def test_every_new_best_was_scored_in_full(brute, serial):
     scores = dict(brute)
-    _res, records = run(tiny, workers=0)
+    _res, records = serial
     for r in records:
         if r["event"] == "best":
             assert r["scores"] == {str(s): v for s, v in zip((1, 2, 3), scores[r["best_program"]])}
@@ -205,17 +217,17 @@ def summary(res):
             res.heldout)
 
 
-def test_results_are_identical_for_any_worker_count(tiny):
-    want = summary(run(tiny, workers=0, heldout=True)[0])
+def test_results_are_identical_for_any_worker_count(tiny, serial_heldout):
+    want = serial_heldout
     assert want[5]["seeds"] == [100001, 100002, 100003]
     for workers in (1, 2):
         res, _ = run(tiny, workers=workers, backend="local", heldout=True)
         assert summary(res) == want, workers
 
 
-def test_results_are_identical_on_ray(tiny):
+def test_results_are_identical_on_ray(tiny, serial_heldout):
     pytest.importorskip("ray", reason="Ray is the 'cluster' extra; not installed here")
-    want = summary(run(tiny, workers=0, heldout=True)[0])
+    want = serial_heldout
     res, _ = run(tiny, workers=2, backend="ray", heldout=True)
     assert summary(res) == want
 
