@@ -60,14 +60,18 @@ def measure(name: str, seeds: list[int], frames: int | None) -> dict:
     policy = game.compile(spec.reference)
     for s in seeds:                      # build the worlds outside the timing
         game.world(s)
+
+    def episode(s):
+        ep = game.episode(s, policy)
+        if frames is not None:
+            ep.frames_limit = min(frames, ep.frames_limit)
+        return ep
     # total time: an untimed run; the time inside pybullet: a run of the same
     # rollouts (deterministic) with a stopwatch on every pybullet call
     total = 0.0
     n = 0
     for s in seeds:
-        ep = game.episode(s, policy)
-        if frames is not None:
-            ep.frames_limit = min(frames, ep.frames_limit)
+        ep = episode(s)
         t0 = time.perf_counter()
         ep.run()
         total += time.perf_counter() - t0
@@ -78,10 +82,7 @@ def measure(name: str, seeds: list[int], frames: int | None) -> dict:
         m.pb = timed
     try:
         for s in seeds:
-            ep = game.episode(s, policy)
-            if frames is not None:
-                ep.frames_limit = min(frames, ep.frames_limit)
-            ep.run()
+            episode(s).run()
     finally:
         for m in modules:
             m.pb = timed._pb

@@ -41,8 +41,8 @@ PAPER_ROLLOUTS_PER_TEST = 1.07
 PAPER_ENUM_SHARE = 0.8 / (0.8 + 8.2)     # enumeration against enumeration + testing
 
 
-def budget_run(name: str, seconds: float, workers: int) -> dict:
-    spec = load_game_spec(name)
+def budget_run(spec, seconds: float, workers: int) -> dict:
+    name = spec.name
     t0 = time.perf_counter()
     res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False,
                                     snapshot_every=1e9))
@@ -67,8 +67,7 @@ def budget_run(name: str, seconds: float, workers: int) -> dict:
     }
 
 
-def speedup(name: str, candidates: int) -> dict:
-    spec = load_game_spec(name)
+def speedup(spec, candidates: int) -> dict:
     out = {}
     loads = []
     for w in (1, 2):
@@ -103,8 +102,9 @@ def main(argv=None) -> int:
           f"{os.cpu_count()} cores here", flush=True)
     rows = []
     for name in args.games:
-        r = budget_run(name, args.seconds, args.workers)
-        s = speedup(name, args.candidates)
+        spec = load_game_spec(name)
+        r = budget_run(spec, args.seconds, args.workers)
+        s = speedup(spec, args.candidates)
         r.update(s)
         rows.append(r)
         print(f"\n{name}: {r['tested']} tests in {r['elapsed']:.1f} s, reached size {r['size']}, "

@@ -71,8 +71,8 @@ class Painter:
                 continue
             self._thing(d, ep, th)
         secs = ep.frame / HZ
-        extra = "".join(f"   {k} {_fmt(v)}" for k, v in ep.vars.items())
-        d.text((6, 5), f"{ep.spec.name}  seed {ep.seed}   score {_fmt(ep.score)}   "
+        extra = "".join(f"   {k} {format_score(v)}" for k, v in ep.vars.items())
+        d.text((6, 5), f"{ep.spec.name}  seed {ep.seed}   score {format_score(ep.score)}   "
                        f"t {secs:5.1f}s{extra}", fill=TEXT, font=self.font)
         return img
 
@@ -119,7 +119,8 @@ class Painter:
             d.ellipse([cx - r, cy - r, cx + r, cy + r], fill=hc, outline=TEXT)
 
 
-def _fmt(v: float) -> str:
+def format_score(v: float) -> str:
+    """A score as a picture or page shows it: whole numbers without a point."""
     return str(int(v)) if float(v).is_integer() else f"{v:.1f}"
 
 

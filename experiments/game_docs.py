@@ -8,6 +8,7 @@ evaluation seed (the test suite checks that these still hold).
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -16,12 +17,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from beyond_grid.describe import describe  # noqa: E402
+from beyond_grid.render import format_score  # noqa: E402
 from beyond_grid.registry import find_spec, game_names, load_game_spec  # noqa: E402
 
 DOCS = ROOT / "docs" / "games"
 IMAGES = ROOT / "docs" / "images"
 
 
+@functools.lru_cache(maxsize=None)
 def slug(name: str) -> str:
     return find_spec(name).stem
 
@@ -42,10 +45,6 @@ def _picture(name):
     return record(game, game.spec.reference, 1, IMAGES / f"{slug(name)}.png")
 
 
-def fmt(v: float) -> str:
-    return str(int(v)) if float(v).is_integer() else f"{v:.1f}"
-
-
 def page(name: str, scores: dict) -> str:
     spec = load_game_spec(name)
     ref, triv = scores["reference"], scores["trivial"]
@@ -56,11 +55,11 @@ def page(name: str, scores: dict) -> str:
              "Trivial baseline:", "", "```", spec.trivial.strip(), "```", "",
              f"## Scores on the {spec.seeds} evaluation seeds", "",
              "| policy | min (the benchmark score) | mean |", "|---|---|---|",
-             f"| reference | {fmt(min(ref))} | {sum(ref) / len(ref):.2f} |",
-             f"| trivial | {fmt(min(triv))} | {sum(triv) / len(triv):.2f} |", "",
+             f"| reference | {format_score(min(ref))} | {sum(ref) / len(ref):.2f} |",
+             f"| trivial | {format_score(min(triv))} | {sum(triv) / len(triv):.2f} |", "",
              "Per seed (1, 2, ...):", "", "```text",
-             "reference: " + " ".join(fmt(v) for v in ref),
-             "trivial: " + " ".join(fmt(v) for v in triv), "```", "",
+             "reference: " + " ".join(format_score(v) for v in ref),
+             "trivial: " + " ".join(format_score(v) for v in triv), "```", "",
              f"![{spec.name}: the reference policy on seed 1, with its path](../images/{slug(name)}.png)", ""]
     return "\n".join(lines)
 
@@ -96,7 +95,7 @@ def main(argv=None):
     with ProcessPoolExecutor(args.workers) as pool:
         for name, which, scores in pool.map(_scores, jobs):
             results[name][which] = scores
-            print(f"{name:18s} {which:9s} min {fmt(min(scores)):>6s}  mean {sum(scores) / len(scores):8.2f}",
+            print(f"{name:18s} {which:9s} min {format_score(min(scores)):>6s}  mean {sum(scores) / len(scores):8.2f}",
                   flush=True)
         if not args.no_pictures:
             for info in pool.map(_picture, names):
