@@ -21,7 +21,9 @@ A, B, F, V, O, T = (Type.ACTION, Type.BOOL, Type.FLOAT, Type.VECTOR,
 # Semantic constants (docs/dsl.md explains each).
 DIRECTIONS = 16                                  # maxDirection samples
 ALIGNED_DEGREES = 22.5                           # `aligned` and `goto` tolerance
-ALIGNED_COS = math.cos(math.radians(ALIGNED_DEGREES))
+# less a hair: a direction exactly 22.5 degrees off (maxDirection's neighbours of
+# the facing) is aligned however the rounding of its cosine falls
+ALIGNED_COS = math.cos(math.radians(ALIGNED_DEGREES)) - 1e-9
 FAR = 1000.0                                     # distance to/from `none`
 LAMBDA_VAR = "#0"
 HOLE = "HOLE"
@@ -60,7 +62,7 @@ RULES: tuple[Rule, ...] = (
     Rule("not", B, (B,), doc="negation"),
     Rule("<", B, (F, F), doc="strictly less than"),
     Rule("==", B, (O, O), doc="the same object (none == none)"),
-    Rule("aligned", B, (V, V), doc=f"the angle between the vectors is below {ALIGNED_DEGREES} degrees"),
+    Rule("aligned", B, (V, V), doc=f"the angle between the vectors is at most {ALIGNED_DEGREES} degrees"),
     Rule("tile", B, (V,), requires="tiles", doc="the tile at self + vector is still set (uncut, dirty)"),
     # floats
     Rule("2.5", F, doc="the constant 2.5"),

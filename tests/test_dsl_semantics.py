@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from dsl import Signature, compile_program
@@ -306,6 +306,9 @@ def random_world(seed):
 
 @settings(max_examples=400, deadline=None)
 @given(programs(SIG, depth=5), st.integers(0, 10_000))
+# found by hypothesis: the chosen direction is the facing's neighbour, exactly 22.5 degrees off,
+# where compiler and oracle used to round the cosine to different sides of the threshold
+@example(parse("(if (aligned (dir self) (maxDirection (gap (- wind #0)))) use (go wind))"), 0)
 def test_compiled_equals_direct_interpretation(node, seed):
     w, sensors = random_world(seed)
     P1 = ToyPerception(w, 0, sensors)
