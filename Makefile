@@ -9,9 +9,9 @@ OUT ?= out
 MINUTES ?= 2
 
 demo: $(VENV)/.installed   ## set up (once), search the default game, write pictures of the result
-	$(BIN)/beyond-grid search Chase --minutes $(MINUTES) --out $(OUT)/search/chase
-	$(BIN)/beyond-grid render Chase --policy @$(OUT)/search/chase/best.dsl --seed 1 -o $(OUT)/chase.gif
-	@echo "the program: $(OUT)/search/chase/best.dsl; pictures: $(OUT)/search/chase/best.png, progress.png, $(OUT)/chase.gif"
+	$(BIN)/beyond-grid search MouseCats --minutes $(MINUTES) --out $(OUT)/search/mousecats
+	$(BIN)/beyond-grid render MouseCats --policy @$(OUT)/search/mousecats/best.dsl -o $(OUT)/mousecats.gif
+	@echo "the program: $(OUT)/search/mousecats/best.dsl; pictures: $(OUT)/search/mousecats/best.png, progress.png, $(OUT)/mousecats.gif"
 
 test: $(VENV)/.installed   ## set up (once) and run the test suite
 	$(BIN)/python -m pytest

@@ -1,14 +1,15 @@
 """`beyond-grid`: the command line.
 
     beyond-grid games
-    beyond-grid describe GAME
-    beyond-grid play GAME --policy PROGRAM [--seeds N] [--json]
+    beyond-grid describe GAME [--json]
+    beyond-grid play GAME --policy PROGRAM [--seeds N | --seed-list S,S] [--json] [--trace FILE.jsonl]
     beyond-grid render GAME --policy PROGRAM --seed S -o out.gif|out.mp4|out.png
     beyond-grid search GAME [--minutes M] [--workers W] [--max-size S] [--backend local|ray]
                             [--address ADDR] [--out DIR]
 
 GAME is a game's name (case-insensitive) or a path to a spec file; PROGRAM is
-program text, `@file`, `reference` or `trivial` (the spec's own policies).
+program text, `@file`, or `original`, `reference`, `trivial` (the spec's
+own policies: the original game file's, ours, the do-nothing baseline).
 Any bad input prints one line on stderr and exits with status 2.
 """
 from __future__ import annotations
@@ -19,27 +20,29 @@ import sys
 
 from dsl import DslError
 from dsl.__main__ import read_program
-from beyond_grid.level import LevelError
 from beyond_grid.specio import SpecError
 
 EXIT_USAGE = 2
-COUNTS_MAX_SIZE = 11
+COUNTS_MAX_SIZE = 16
 
 
 class CliError(Exception):
     """A problem with the user's input, reported in one line."""
 
 
+POLICY_NAMES = ("original", "reference", "trivial")
+
+
 def _game(name: str):
-    from beyond_grid.game import Game
+    from beyond_grid.engine import Game
     from beyond_grid.registry import load_game_spec
     return Game(load_game_spec(name))
 
 
 def _policy_text(game, arg: str) -> tuple[str, str]:
-    if arg in ("reference", "trivial"):
-        text = getattr(game.spec, arg)
-        if text is None:
+    if arg in POLICY_NAMES:
+        text = game.spec.policies.get(arg)
+        if not text:
             raise CliError(f"{game.spec.name} has no {arg} policy in its spec")
         return text, f"{game.spec.file}: {arg}"
     return read_program(arg)
@@ -54,7 +57,7 @@ def _seed_list(game, n: int | None, seeds: str | None) -> list[int]:
         if not out:
             raise CliError("--seed-list is empty")
         return out
-    all_seeds = game.eval_seeds
+    all_seeds = game.spec.eval_seeds
     if n is None:
         return all_seeds
     if n < 1:
@@ -99,8 +102,13 @@ def cmd_games(args) -> int:
 
 
 def cmd_describe(args) -> int:
-    from beyond_grid.describe import describe
-    print(describe(_game(args.game).spec))
+    from beyond_grid.describe import describe, describe_json
+    from beyond_grid.registry import load_game_spec
+    spec = load_game_spec(args.game)
+    if args.json:
+        print(json.dumps(describe_json(spec)))
+    else:
+        print(describe(spec), end="")
     return 0
 
 
@@ -111,9 +119,26 @@ def cmd_play(args) -> int:
     seeds = _seed_list(game, args.seeds, args.seed_list)
     scores = []
     from tqdm import tqdm
-    for s in tqdm(seeds, desc=f"{game.spec.name}", unit="seed", disable=args.json or not sys.stderr.isatty(),
-                  file=sys.stderr, leave=False):
-        scores.append(game.play(policy, s))
+    trace_file = None
+    if args.trace:
+        _check_writable(args.trace)
+        try:
+            trace_file = open(args.trace, "w", encoding="utf-8")
+        except OSError as exc:
+            raise CliError(f"--trace {args.trace}: cannot write: {exc.strerror}") from None
+    try:
+        for s in tqdm(seeds, desc=f"{game.spec.name}", unit="seed", disable=args.json or not sys.stderr.isatty(),
+                      file=sys.stderr, leave=False):
+            if trace_file is None:
+                scores.append(game.play(policy, s))
+                continue
+
+            def write(rec, seed=s):
+                trace_file.write(json.dumps({"seed": seed, **rec}) + "\n")
+            scores.append(game.episode(s, policy, trace=write).run())
+    finally:
+        if trace_file is not None:
+            trace_file.close()
     result = {"game": game.spec.name, "policy": policy.text, "seeds": seeds, "scores": scores,
               "min": min(scores), "mean": sum(scores) / len(scores)}
     if args.json:
@@ -140,20 +165,22 @@ def cmd_render(args) -> int:
     _check_writable(out)
     progress = _Progress(f"render {game.spec.name}", game.spec.frames, sys.stderr.isatty())
     try:
-        info = record(game, policy, args.seed, out, every=args.every, frame=args.frame, progress=progress)
+        seed = game.spec.seeds[0] if args.seed is None else args.seed
+        info = record(game, policy, seed, out, every=args.every, frame=args.frame, progress=progress)
     except OSError as exc:
         raise CliError(f"-o {out}: cannot write: {exc.strerror}") from None
     finally:
         progress.close()
-    print(f"wrote {info['file']}  (seed {args.seed}, score {info['score']:g}, {info['frames']} frames)")
+    print(f"wrote {info['file']}  (seed {info['seed']}, score {info['score']:g}, {info['frames']} frames)")
     return 0
 
 
 def _search_config(args):
     import os
     from synth.antipatterns import NAMES
+    from synth.matcher import PATTERNS
     from synth.search import SearchConfig
-    unknown = [n for n in args.no_antipattern if n not in NAMES]
+    unknown = [n for n in args.no_antipattern if n not in NAMES and n != PATTERNS]
     if unknown:
         raise CliError(f"--no-antipattern: unknown antipattern '{unknown[0]}' "
                        f"(beyond-grid search GAME --list-antipatterns lists them)")
@@ -167,11 +194,12 @@ def _search_config(args):
         minutes = 20.0          # the paper's budget per game
     if args.backend == "ray" and workers < 1:
         raise CliError("--backend ray needs at least one worker")
-    cfg = SearchConfig(minutes=minutes, max_size=args.max_size, workers=workers,
+    cfg = SearchConfig(minutes=minutes, max_size=args.max_size, min_size=args.min_size, workers=workers,
                        backend=args.backend, address=args.address, seeds=args.seeds,
                        seed_order=args.seed_order, disabled=tuple(args.no_antipattern),
-                       antipatterns=not args.no_antipatterns, bound_stop=not args.no_bound_stop,
-                       heldout=not args.no_heldout, snapshot_every=args.snapshot_every)
+                       antipatterns=not args.no_antipatterns, ours=not args.no_ours,
+                       baseline=not args.no_baseline, heldout=not args.no_heldout,
+                       snapshot_every=args.snapshot_every)
     try:
         cfg.check()
     except ValueError as exc:
@@ -182,19 +210,19 @@ def _search_config(args):
 def _list_antipatterns() -> int:
     from synth.antipatterns import ANTIPATTERNS
     for p in ANTIPATTERNS:
-        extra = ", context" if p.context else ""
-        print(f"{p.name:28s} {p.kind}{extra}: {p.reason}")
+        fixed = "" if p.switchable else ", always on"
+        print(f"{p.name:28s} {p.origin}{fixed}: {p.reason}")
     return 0
 
 
-def _print_counts(spec, max_size: int, disabled) -> int:
-    from synth.counts import pruning_table
-    table = pruning_table(spec, max_size, disabled)
-    print(f"{spec.name}: expressions per size, without antipatterns / kept with them")
-    print(f"{'size':>4} {'all':>12} {'kept':>9} {'actions':>11} {'kept':>8} {'candidates':>10}")
+def _print_counts(spec, max_size: int, cfg) -> int:
+    from synth.counts import counts
+    table = counts(spec, max_size, cfg.disabled, ours=cfg.ours, antipatterns=cfg.antipatterns)
+    print(f"{spec.name}: per size, without antipatterns / kept with them")
+    print(f"{'size':>4} {'all':>14} {'kept':>9} {'actions':>14} {'kept':>8} {'candidates':>14} {'kept':>8}")
     for r in table["rows"]:
-        print(f"{r['size']:4d} {r['all']:12d} {r['all_kept']:9d} {r['actions']:11d} "
-              f"{r['actions_kept']:8d} {r['candidates']:10d}")
+        print(f"{r['size']:4d} {r['all']:14d} {r['all_kept']:9d} {r['actions']:14d} "
+              f"{r['actions_kept']:8d} {r['candidates']:14d} {r['candidates_kept']:8d}")
     print(f"pruned {table['pruned']}:", ", ".join(f"{k} {v}" for k, v in
                                                  sorted(table["pruned_by"].items(), key=lambda kv: -kv[1]) if v))
     return 0
@@ -211,9 +239,8 @@ def cmd_search(args) -> int:
         size = args.max_size or 8
         if size > COUNTS_MAX_SIZE:
             raise CliError(f"--counts builds every expression up to --max-size; "
-                           f"at most {COUNTS_MAX_SIZE} (sizes above need gigabytes), got {size}")
-        from synth.antipatterns import NAMES
-        return _print_counts(game.spec, size, NAMES if args.no_antipatterns else cfg.disabled)
+                           f"at most {COUNTS_MAX_SIZE} (the kept expressions are built), got {size}")
+        return _print_counts(game.spec, size, cfg)
     from synth.pool import PoolError
     from synth.record import Recorder
     from synth.search import Search
@@ -260,20 +287,24 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("describe", help="a game's rules, reward, sensors, templates and seeds")
     p.add_argument("game", help="game name or spec file")
+    p.add_argument("--json", action="store_true", help="one JSON object: arena, frames, seeds, templates, "
+                                                        "sensors, functions")
     p.set_defaults(fn=cmd_describe)
 
     p = sub.add_parser("play", help="score a policy on a game's evaluation seeds")
     p.add_argument("game", help="game name or spec file")
-    p.add_argument("--policy", required=True, help="program text, @file, 'reference' or 'trivial'")
+    p.add_argument("--policy", required=True, help="program text, @file, 'original', 'reference' or 'trivial'")
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
     p.add_argument("--seed-list", default=None, help="explicit comma-separated seeds instead")
     p.add_argument("--json", action="store_true", help="print one JSON object (scores, min, mean)")
+    p.add_argument("--trace", default=None, metavar="FILE.jsonl",
+                   help="write every frame (objects, actions, reward, events) as one JSON line")
     p.set_defaults(fn=cmd_play)
 
     p = sub.add_parser("render", help="a top-down animation or picture of one rollout")
     p.add_argument("game", help="game name or spec file")
-    p.add_argument("--policy", required=True, help="program text, @file, 'reference' or 'trivial'")
-    p.add_argument("--seed", type=int, default=1, help="level seed (default 1)")
+    p.add_argument("--policy", required=True, help="program text, @file, 'original', 'reference' or 'trivial'")
+    p.add_argument("--seed", type=int, default=None, help="level seed (default: the first evaluation seed)")
     p.add_argument("-o", "--output", required=True, help="out.gif, out.mp4 (needs the viz extra) or out.png")
     p.add_argument("--every", type=int, default=3, help="animation: one picture every N frames (default 3)")
     p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows it)")
@@ -287,7 +318,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="time budget (default 20, the paper's; none with --max-size alone)")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: one per core; 0: evaluate in this process)")
-    p.add_argument("--max-size", type=int, default=None, help="largest expression size to enumerate")
+    p.add_argument("--max-size", type=int, default=None,
+                   help="largest expression size to enumerate (default: the game's max_length)")
+    p.add_argument("--min-size", type=int, default=None,
+                   help="smallest candidate size scored (default: the game's min_length, usually 1)")
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: forked processes; ray: Ray actors (the 'cluster' extra)")
     p.add_argument("--address", default=None, help="with --backend ray: an existing cluster's address")
@@ -302,8 +336,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--counts", action="store_true",
                    help="print expressions per size with and without antipatterns (to --max-size, "
                         "default 8) and exit")
-    p.add_argument("--no-bound-stop", action="store_true",
-                   help="never stop a rollout early by the spec's reward bound")
+    p.add_argument("--no-ours", action="store_true",
+                   help="switch the project's own antipatterns off (the original's space exactly)")
+    p.add_argument("--no-baseline", action="store_true",
+                   help="do not score the game's own policy first")
     p.add_argument("--no-heldout", action="store_true", help="skip scoring the best on held-out seeds")
     p.add_argument("--no-pictures", action="store_true", help="skip best.png (progress.png is still drawn)")
     p.add_argument("--snapshot-every", type=float, default=10.0,
@@ -320,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
         return args.fn(args)
     except DslError as err:
         print(f"error: {err.one_line()}", file=sys.stderr)
-    except (SpecError, LevelError, CliError) as err:
+    except (SpecError, CliError) as err:
         print(f"error: {err}", file=sys.stderr)
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)

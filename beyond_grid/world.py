@@ -1,234 +1,569 @@
-"""One pybullet world holding one level.
+"""A level's static geometry in pybullet: the solid tiles, for swept discs.
 
-A World is one pybullet client in DIRECT mode. The level's static geometry
-(ground, walls, obstacles) is ONE compound body, so a ray costs about the same
-however many walls there are. Every object kind gets a pool of bodies made
-once; bodies not in play are *parked*: moved away with collisions and rays
-off. Nothing is created or destroyed during a rollout, and a new rollout of
-the same level restores the saved initial state instead of rebuilding.
+The original sweeps a disc of radius r against a solid tile by testing its
+centre against the tile's box *inflated by r on every side* (a square with
+square corners: `Collision.SweepCircleAABB` when moving, `Graphics.SweepCircle`
+for rays). The union of those inflated boxes is a polygon with axis-aligned
+edges, so a swept disc against solid tiles is exactly a thin ray from the
+disc's centre against that polygon. A `World` holds, in one pybullet DIRECT
+client (shared by every level of the process), one triangle mesh per caster radius: the boundary edges of the union
+of the inflated tiles, extruded into vertical walls (a mesh, not a compound:
+pybullet keeps only 16 children of a compound shape). Each radius's walls sit
+at their own height, and a ray for radius r runs at that height, so it meets
+only its own radius's walls. Everything else (the arena bounds, the objects)
+is analytic and lives in `beyond_grid.movement`.
 
-Collision groups (pybullet's filter in AND mode): static geometry, solid
-bodies (characters, balls, buttons) and ghosts that rays see but nothing
-bumps into (cheese). A ghost that rays do not see either (a goal marker) has
-no body at all.
+The corners are exact: the original's inflation is square, so no segment
+approximation is needed (the polygon's vertices are at k - r and k + r for
+integer k, computed in float64). A Minkowski sum with a disc would have
+rounded corners; the original does not use one, and neither does this.
+
+The original's ray rule for tiles (`Graphics.VoxelLayerHit2D` over
+`SweepCircle`): a cell counts at max(t_enter, 0) unless its exit distance is
+<= 0.1, in which case it is ignored (so a disc that starts overlapping a cell,
+or that only grazes its corner, is not stopped by it). A ray from the centre
+gives the first entry into the union, which is the original's answer whenever
+the origin is outside the union and that entry is beyond 0.1 (the usual case:
+one ray). Otherwise the first 0.1 of the ray is decided cell by cell,
+analytically, over the few cells within reach, and the rest by a second ray
+from 0.1 along (outside every cell, since a cell holding that point would have
+counted). The result is the original's per-cell rule (tests compare it with a
+direct implementation on random levels), with these differences:
+
+* the original treats a direction component below 1e-4 as zero (the ray runs
+  exactly along the axis); rays here keep the true direction (a difference of
+  at most 1e-4 of the distance);
+* the original's DDA pads the centre line by floor(r) + 1 cells, which sees
+  every cell whose inflated box the ray crosses only for r <= 0.5; here every
+  cell counts whatever the radius (no game casts from a radius above 0.5);
+* moving (`move_hits`), a hit exactly on a convex corner of the union (both
+  slabs entered within 1e-5) gets the original's diagonal normal only in the
+  analytic path; the ray reports one face's normal. Where two cells are hit
+  at the same moment (a concave corner) the original sums their normals; the
+  union has one face there. Both need exact alignment (measure zero).
+
+All the Worlds of a process share one pybullet DIRECT client (`shared_client`),
+each (level, radius) mesh at its own height and identical levels sharing
+theirs: a client costs about 28 MB and 40 ms to make, a ray costs the same
+among one level's meshes or many, and pybullet does not give a removed body's
+mesh memory back, so meshes are made once per distinct level and kept.
+Connect inside each process: the client is made on first use, and made afresh
+in a forked child (a pybullet client made before `fork` can deadlock in the
+child); a World pickles without it.
 """
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import math
+import os
+import sys
 
 import numpy as np
-from beyond_grid._pybullet import connect_direct, pb
 
-from beyond_grid.level import Level
-from beyond_grid.spec import GameSpec, ObjectSpec
-
-HZ = 60
-DT = 1.0 / HZ
+HZ = 60                   # frames per second (display only; the engine steps once per frame)
 MAX_RAYS = 16383          # pybullet returns nothing for 16384 rays in one call
+NEAR_EXIT = 0.1           # the original's rule: a cell exited within 0.1 is ignored
+AXIS_EPS = 1e-4           # Graphics.SweepCircle: a direction component below this is 0
+LEVEL_DZ = 10.0           # height between two meshes (a level's radius each) in the shared client
+MAXT = 1e6                # Graphics.MAXT
 
-G_STATIC, G_SOLID, G_GHOST = 1, 2, 4
-MASKS = {G_STATIC: G_STATIC | G_SOLID, G_SOLID: G_STATIC | G_SOLID, G_GHOST: G_STATIC, 0: 0}
-PARK_Z = -50.0
-SIDES_PER_CYLINDER = 16
+_LIBC = None
+try:
+    _LIBC = ctypes.CDLL(None)
+except OSError:  # pragma: no cover
+    pass
 
 
-def body_group(obj: ObjectSpec) -> int | None:
-    """The collision group of an object kind's bodies, None for no body."""
-    if obj.body == "ghost":
-        return G_GHOST if obj.rays else None
-    return G_SOLID
+@contextlib.contextmanager
+def quiet_stdout():
+    """Send what C code prints to stdout or stderr inside the block to /dev/null."""
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except Exception:  # pragma: no cover
+        pass
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        if _LIBC is not None:
+            _LIBC.fflush(None)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved + [devnull]:
+            os.close(fd)
+
+
+_pb = None
+_GENERATION = [0]          # bumped in every forked child: a client from before the fork is stale
+
+
+def _after_fork() -> None:
+    _GENERATION[0] += 1
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
+
+
+def pybullet():
+    """The pybullet module, imported without its build-time banner."""
+    global _pb
+    if _pb is None:
+        with quiet_stdout():
+            import pybullet as pb
+        _pb = pb
+    return _pb
+
+
+def connect_direct() -> int:
+    pb = pybullet()
+    with quiet_stdout():
+        return pb.connect(pb.DIRECT)
+
+
+_SHARED = {"generation": -1, "client": None, "meshes": {}}
+
+
+def shared_client() -> tuple[int, int]:
+    """This process's pybullet DIRECT client (made on first use, and again in a
+    forked child) and its generation. Every World of the process keeps its
+    meshes there, each at its own height: a client costs about 28 MB and 40 ms,
+    and rays cost the same among one level's meshes or many."""
+    if _SHARED["client"] is None or _SHARED["generation"] != _GENERATION[0]:
+        _SHARED["client"] = connect_direct()
+        _SHARED["generation"] = _GENERATION[0]
+        _SHARED["meshes"] = {}
+    return _SHARED["client"], _SHARED["generation"]
+
+
+def _mesh_height(solid: np.ndarray, r: float) -> float:
+    """The height of the walls of `solid`'s tiles grown by r in the shared
+    client, built on first use. Identical grids share their walls (levels are
+    pure functions of the spec and the seed, so a search that builds a Game
+    per worker or per batch keeps one mesh per distinct level); walls are
+    never removed (pybullet keeps a removed body's mesh, about 180 KB)."""
+    c, _ = shared_client()
+    key = (solid.shape, solid.tobytes(), r)
+    meshes = _SHARED["meshes"]
+    z = meshes.get(key)
+    if z is None:
+        z = len(meshes) * LEVEL_DZ
+        H, W = solid.shape
+        ox, oy = W / 2.0, H / 2.0
+        verts, idx = [], []
+        for (u0, v0, u1, v1) in union_edges(solid, r):
+            x0, y0, x1, y1 = u0 - ox, v0 - oy, u1 - ox, v1 - oy
+            b = len(verts)
+            verts.extend([[x0, y0, z - 1.0], [x1, y1, z - 1.0], [x1, y1, z + 1.0], [x0, y0, z + 1.0]])
+            idx.extend([b, b + 1, b + 2, b, b + 2, b + 3])
+        if verts:
+            pb = pybullet()
+            shape = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, indices=idx,
+                                            flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+            pb.createMultiBody(0, shape, physicsClientId=c)
+        meshes[key] = z
+    return z
+
+
+# --- the union of inflated tiles ----------------------------------------------------
+
+def union_edges(solid: np.ndarray, r: float) -> list[tuple[float, float, float, float]]:
+    """Boundary segments (u0, v0, u1, v1) in grid coordinates (column j spans
+    u in [j, j+1], row i spans v in [i, i+1]) of the union of the solid cells'
+    boxes, each grown by r on every side. Collinear pieces are merged."""
+    solid = np.asarray(solid, dtype=bool)
+    H, W = solid.shape
+    if not solid.any():
+        return []
+    us = np.unique(np.concatenate([np.arange(W + 1) - r, np.arange(W + 1) + r]))
+    vs = np.unique(np.concatenate([np.arange(H + 1) - r, np.arange(H + 1) + r]))
+    cu = 0.5 * (us[:-1] + us[1:])
+    cv = 0.5 * (vs[:-1] + vs[1:])
+    j = np.arange(W)
+    i = np.arange(H)
+    mu = ((j[None, :] - r < cu[:, None]) & (cu[:, None] < j[None, :] + 1 + r)).astype(np.int64)
+    mv = ((i[None, :] - r < cv[:, None]) & (cv[:, None] < i[None, :] + 1 + r)).astype(np.int64)
+    occ = (mv @ solid.astype(np.int64) @ mu.T) > 0          # (len(cv), len(cu))
+    pad = np.zeros((occ.shape[0] + 2, occ.shape[1] + 2), dtype=bool)
+    pad[1:-1, 1:-1] = occ
+    edges: list[tuple[float, float, float, float]] = []
+    # vertical edges: between fine columns a-1 and a (padded indices a, a+1) at u = us[a]
+    diff_u = pad[1:-1, :-1] != pad[1:-1, 1:]                 # (len(cv), len(us))
+    for a in range(diff_u.shape[1]):
+        col = diff_u[:, a]
+        b = 0
+        while b < len(col):
+            if col[b]:
+                start = b
+                while b < len(col) and col[b]:
+                    b += 1
+                edges.append((float(us[a]), float(vs[start]), float(us[a]), float(vs[b])))
+            else:
+                b += 1
+    diff_v = pad[:-1, 1:-1] != pad[1:, 1:-1]                 # (len(vs), len(cu))
+    for b in range(diff_v.shape[0]):
+        row = diff_v[b, :]
+        a = 0
+        while a < len(row):
+            if row[a]:
+                start = a
+                while a < len(row) and row[a]:
+                    a += 1
+                edges.append((float(us[start]), float(vs[b]), float(us[a]), float(vs[b])))
+            else:
+                a += 1
+    return edges
+
+
+def _ring_distance(solid: np.ndarray) -> np.ndarray:
+    """For every tile, the Chebyshev distance in tiles to the nearest solid tile,
+    minus 1 (0 for a tile touching a solid one, -1 for a solid tile; a large
+    number when there is none)."""
+    H, W = solid.shape
+    out = np.full((H, W), 10 ** 6, dtype=np.int64)
+    si, sj = np.nonzero(solid)
+    if len(si) == 0:
+        return out
+    ii, jj = np.mgrid[0:H, 0:W]
+    best = out
+    for k in range(0, len(si), 256):
+        a, b = si[k:k + 256], sj[k:k + 256]
+        d = np.maximum(np.abs(ii[..., None] - a), np.abs(jj[..., None] - b)).min(axis=-1) - 1
+        best = np.minimum(best, d)
+    return best
 
 
 class World:
-    def __init__(self, spec: GameSpec, level: Level):
-        self.spec = spec
-        self.level = level
-        self._kind_index = {o.name: i for i, o in enumerate(spec.objects)}
-        self.cid = connect_direct()
-        c = self.cid
-        pb.setGravity(0, 0, 0, physicsClientId=c)     # planar: nothing falls, nothing needs a floor
-        pb.setTimeStep(DT, physicsClientId=c)
-        # 10 solver iterations (pybullet's default is 50): crowds of players
-        # around a ball cost a third less per step, with no visible difference
-        pb.setPhysicsEngineParameter(numSubSteps=1, deterministicOverlappingPairs=1, numSolverIterations=10,
-                                     collisionFilterMode=0, physicsClientId=c)
-        self.static = self._static_body()
-        # bodies[kind] = list of body ids (the kind's pool); -1 where a kind has no bodies
-        self.bodies: dict[str, list[int]] = {}
-        self.groups: dict[str, int | None] = {}
-        max_id = self.static
-        for obj in spec.objects:
-            g = body_group(obj)
-            self.groups[obj.name] = g
-            ids = [self._make_body(obj, k) for k in range(obj.pool)] if g is not None else [-1] * obj.pool
-            self.bodies[obj.name] = ids
-            max_id = max([max_id] + ids)
-        self.body_kind = np.full(max_id + 2, -1, dtype=np.int64)  # index body id + 1
-        for k, obj in enumerate(spec.objects):
-            for b in self.bodies[obj.name]:
-                if b >= 0:
-                    self.body_kind[b + 1] = k
-        self.body_kind_list = self.body_kind.tolist()
-        self.saved = pb.saveState(physicsClientId=c)
-        self.owner = None        # the episode playing in this world
+    """One level's solid tiles as pybullet meshes, one per caster radius.
 
-    # --- building -------------------------------------------------------------
-    def _static_body(self) -> int:
-        """All walls and obstacles as ONE body: a triangle mesh of their
-        upright sides (nothing ever touches a top: the world is planar).
+    `solid` is (H, W) bool, row i covering y in [i - H/2, i + 1 - H/2] and
+    column j covering x in [j - W/2, j + 1 - W/2]; `width`, `height` are the
+    arena's size (the grid's, one tile per unit)."""
 
-        Measured on a 46-wall maze (pybullet 3.2.7): 4 us per ray against
-        this mesh, 9-10 us against the same walls as boxes (compound or
-        separate bodies), and about the same collision cost as boxes. (A
-        compound made by createCollisionShapeArray keeps at most 16 children,
-        silently; that is why it is not used.)"""
-        c = self.cid
-        verts, idx = static_mesh(self.level)
-        shape = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, indices=idx,
-                                        flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-        body = pb.createMultiBody(0, shape, physicsClientId=c)
-        pb.setCollisionFilterGroupMask(body, -1, G_STATIC, MASKS[G_STATIC], physicsClientId=c)
-        pb.changeDynamics(body, -1, lateralFriction=0.3, restitution=0.3, physicsClientId=c)
-        return body
+    def __init__(self, solid: np.ndarray, width: float, height: float, radii=()):
+        self.solid = np.array(solid, dtype=bool)
+        self.solid.setflags(write=False)
+        self.H, self.W = self.solid.shape
+        self.width = float(width)
+        self.height = float(height)
+        self.ox = self.W / 2.0          # grid u = x + ox
+        self.oy = self.H / 2.0
+        self.any_solid = bool(self.solid.any())
+        self.free_flat = np.flatnonzero(~self.solid.reshape(-1)).tolist()   # tiles j + i*W, not solid
+        self._rows = [list(map(bool, row)) for row in self.solid]
+        self._ring = [list(map(int, row)) for row in _ring_distance(self.solid)]
+        self._client = None
+        self._gen = None
+        self._z: dict[float, float] = {}
+        self._from1 = np.zeros((1, 3))
+        self._to1 = np.zeros((1, 3))
+        self._bufs: dict = {}
+        self.radii = tuple(float(r) for r in radii)   # the casters' radii (walls built on first use)
+        self.rays = 0                   # rays cast so far (statistics)
 
-    def _make_body(self, obj: ObjectSpec, k: int) -> int:
-        c = self.cid
-        if obj.shape == "sphere":
-            shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=obj.radius, physicsClientId=c)
-        elif obj.shape == "cylinder":
-            shape = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=obj.radius, height=obj.height,
-                                            physicsClientId=c)
-        elif obj.shape == "capsule":
-            shape = pb.createCollisionShape(pb.GEOM_CAPSULE, radius=obj.radius,
-                                            height=max(obj.height - 2 * obj.radius, 1e-3), physicsClientId=c)
-        else:
-            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(obj.half_extents), physicsClientId=c)
-        mass = obj.mass if obj.body == "dynamic" else 0.0
-        body = pb.createMultiBody(mass, shape, basePosition=self.park_position(obj.name, k), physicsClientId=c)
-        dyn = dict(lateralFriction=obj.friction, restitution=obj.restitution,
-                   linearDamping=obj.damping, angularDamping=obj.damping,
-                   activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
-        if obj.character is not None:
-            dyn["localInertiaDiagonal"] = [0.0, 0.0, 0.0]   # characters never tip or spin
-        elif obj.body == "dynamic":
-            dyn["rollingFriction"] = 0.001
-        pb.changeDynamics(body, -1, **dyn)
-        pb.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=c)
-        return body
+    # --- pybullet ---------------------------------------------------------------
+    def _ensure_body(self, r: float) -> float:
+        """The height of radius r's walls (in the shared client), built on first use."""
+        c, gen = shared_client()
+        if self._gen != gen:
+            self._client = c
+            self._gen = gen
+            self._z = {}
+        z = self._z.get(r)
+        if z is None:
+            z = self._z[r] = _mesh_height(self.solid, r)
+        return z
 
-    def park_position(self, kind: str, k: int) -> list[float]:
-        i = self._kind_index[kind]
-        return [1000.0 + 3.0 * k, 1000.0 + 3.0 * i, PARK_Z]
+    def close(self) -> None:
+        """Forget the client (the walls stay in it, shared with identical levels)."""
+        self._client = None
+        self._gen = None
+        self._z = {}
 
-    # --- per rollout ------------------------------------------------------------
-    def restore(self):
-        pb.restoreState(self.saved, physicsClientId=self.cid)
+    def __getstate__(self):
+        d = dict(self.__dict__)
+        d["_client"] = None
+        d["_gen"] = None
+        d["_z"] = {}
+        return d
 
-    def place(self, kind: str, body: int, x: float, y: float, z: float,
-              vel: tuple = (0.0, 0.0, 0.0)):
-        """Put a pooled body into play at (x, y, z)."""
-        if body < 0:
-            return
-        c = self.cid
-        pb.resetBasePositionAndOrientation(body, [x, y, z], [0, 0, 0, 1], physicsClientId=c)
-        pb.resetBaseVelocity(body, list(vel), [0, 0, 0], physicsClientId=c)
-        g = self.groups[kind]
-        pb.setCollisionFilterGroupMask(body, -1, g, MASKS[g], physicsClientId=c)
+    # --- cheap analytic tests --------------------------------------------------------
+    def clearance(self, x: float, y: float) -> float:
+        """A lower bound of the Chebyshev distance from (x, y) to every solid
+        tile (0 outside the grid or on a solid tile)."""
+        u = x + self.ox
+        v = y + self.oy
+        j = math.floor(u)
+        i = math.floor(v)
+        if i < 0 or j < 0 or i >= self.H or j >= self.W:
+            return 0.0
+        k = self._ring[i][j]
+        if k < 0:
+            return 0.0
+        fu = u - j
+        fv = v - i
+        return k + min(fu, 1.0 - fu, fv, 1.0 - fv)
 
-    def park(self, kind: str, body: int, k: int):
-        if body < 0:
-            return
-        c = self.cid
-        pb.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=c)
-        pb.resetBasePositionAndOrientation(body, self.park_position(kind, k), [0, 0, 0, 1], physicsClientId=c)
-        pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=c)
+    def inside(self, x: float, y: float, r: float, tol: float = 1e-9) -> bool:
+        """Whether (x, y) lies inside some solid tile grown by r (or within
+        `tol` of one: a ray that starts on a wall would not see it)."""
+        u = x + self.ox
+        v = y + self.oy
+        r = r + tol
+        j0 = max(math.floor(u - r), 0)
+        j1 = min(math.ceil(u + r) - 1, self.W - 1)
+        i0 = max(math.floor(v - r), 0)
+        i1 = min(math.ceil(v + r) - 1, self.H - 1)
+        rows = self._rows
+        for i in range(i0, i1 + 1):
+            row = rows[i]
+            for j in range(j0, j1 + 1):
+                if row[j]:
+                    return True
+        return False
 
-    def set_velocity(self, body: int, vx: float, vy: float, vz: float = 0.0):
-        pb.resetBaseVelocity(body, (vx, vy, vz), (0.0, 0.0, 0.0), physicsClientId=self.cid)
-
-    def step(self):
-        pb.stepSimulation(physicsClientId=self.cid)
-
-    def cast(self, frm: np.ndarray, to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Hit fractions and hit body ids (-1: nothing), as lists, of rays
-        frm -> to ((N, 3) float64 arrays, or lists of (x, y, z)), in as few
-        pybullet calls as its limit allows."""
-        n = len(frm)
-        if n <= MAX_RAYS:
-            res = pb.rayTestBatch(frm, to, numThreads=1, physicsClientId=self.cid)
-        else:
-            res = []
-            for s in range(0, n, MAX_RAYS):
-                res.extend(pb.rayTestBatch(frm[s:s + MAX_RAYS], to[s:s + MAX_RAYS], numThreads=1,
-                                           physicsClientId=self.cid))
-        return [r[2] for r in res], [r[0] for r in res]
-
-    def close(self):
-        # pybullet reuses client ids: disconnect only once, or a later World's
-        # client would be cut off by this one's garbage collection.
-        if self.cid is None:
-            return
-        cid, self.cid = self.cid, None
-        try:
-            pb.disconnect(physicsClientId=cid)
-        except pb.error:
-            pass
-
-    def __del__(self):
-        if getattr(self, "cid", None) is not None:
-            self.close()
-
-
-def merged_boxes(boxes: list[tuple]) -> list[tuple]:
-    """Collinear wall pieces that touch or overlap, joined (fewer triangles,
-    cheaper rays). Boxes are (cx, cy, hx, hy, height)."""
-    def join(items, axis):
+    def _cells_near(self, x: float, y: float, reach: float):
+        """Solid cells (centre x, centre y) within Chebyshev `reach` of (x, y)."""
+        u = x + self.ox
+        v = y + self.oy
+        j0 = max(math.floor(u - reach), 0)
+        j1 = min(math.ceil(u + reach) - 1, self.W - 1)
+        i0 = max(math.floor(v - reach), 0)
+        i1 = min(math.ceil(v + reach) - 1, self.H - 1)
         out = []
-        key = (lambda b: (round(b[1], 6), round(b[3], 6), b[4], b[0])) if axis == 0 else \
-              (lambda b: (round(b[0], 6), round(b[2], 6), b[4], b[1]))
-        for b in sorted(items, key=key):
-            if out:
-                a = out[-1]
-                same_line = (abs(a[1] - b[1]) < 1e-6 and abs(a[3] - b[3]) < 1e-6) if axis == 0 else \
-                            (abs(a[0] - b[0]) < 1e-6 and abs(a[2] - b[2]) < 1e-6)
-                if same_line and a[4] == b[4]:
-                    lo_a, hi_a = (a[0] - a[2], a[0] + a[2]) if axis == 0 else (a[1] - a[3], a[1] + a[3])
-                    lo_b, hi_b = (b[0] - b[2], b[0] + b[2]) if axis == 0 else (b[1] - b[3], b[1] + b[3])
-                    if lo_b <= hi_a + 1e-6:
-                        lo, hi = min(lo_a, lo_b), max(hi_a, hi_b)
-                        if axis == 0:
-                            out[-1] = ((lo + hi) / 2, a[1], (hi - lo) / 2, a[3], a[4])
-                        else:
-                            out[-1] = (a[0], (lo + hi) / 2, a[2], (hi - lo) / 2, a[4])
-                        continue
-            out.append(b)
+        rows = self._rows
+        for i in range(i0, i1 + 1):
+            row = rows[i]
+            for j in range(j0, j1 + 1):
+                if row[j]:
+                    out.append((j + 0.5 - self.ox, i + 0.5 - self.oy))
         return out
-    return join(join(list(boxes), 0), 1)
 
+    # --- rays ------------------------------------------------------------------------
+    def _buffers(self, n: int):
+        """Reused (n, 3) from/to arrays (C-contiguous float64, pybullet's fast path)."""
+        buf = self._bufs.get(n)
+        if buf is None:
+            if len(self._bufs) > 64:
+                self._bufs.clear()
+            buf = self._bufs[n] = (np.empty((n, 3)), np.empty((n, 3)))
+        return buf
 
-def static_mesh(level) -> tuple[list, list]:
-    """Vertices and triangle indices of the level's walls' and pillars' sides."""
-    verts: list = []
-    idx: list = []
-    def quad(p0, p1, h):
-        base = len(verts)
-        verts.extend([[p0[0], p0[1], 0.0], [p1[0], p1[1], 0.0], [p1[0], p1[1], h], [p0[0], p0[1], h]])
-        idx.extend([base, base + 1, base + 2, base, base + 2, base + 3])
-    for cx, cy, hx, hy, h in merged_boxes(level.boxes):
-        corners = [(cx - hx, cy - hy), (cx + hx, cy - hy), (cx + hx, cy + hy), (cx - hx, cy + hy)]
-        for k in range(4):
-            quad(corners[k], corners[(k + 1) % 4], h)
-    for cx, cy, r, h in level.cylinders:
-        ring = [(cx + r * math.cos(2 * math.pi * k / SIDES_PER_CYLINDER),
-                 cy + r * math.sin(2 * math.pi * k / SIDES_PER_CYLINDER)) for k in range(SIDES_PER_CYLINDER)]
-        for k in range(SIDES_PER_CYLINDER):
-            quad(ring[k], ring[(k + 1) % SIDES_PER_CYLINDER], h)
-    return verts, idx
+    def _cast(self, x, y, fx, fy, tx, ty, z):
+        """Hit fractions (1.0 where nothing is hit) of rays from (fx, fy) to
+        (tx, ty) at height z; fx None: every ray starts at (x, y)."""
+        pb = pybullet()
+        c = self._client
+        n = len(tx)
+        if n <= MAX_RAYS:
+            a, b = self._buffers(n)
+            if fx is None:
+                a[:, 0] = x
+                a[:, 1] = y
+            else:
+                a[:, 0] = fx
+                a[:, 1] = fy
+            a[:, 2] = z
+            b[:, 0] = tx
+            b[:, 1] = ty
+            b[:, 2] = z
+            self.rays += n
+            return np.array([h[2] for h in pb.rayTestBatch(a, b, physicsClientId=c)])
+        out = []
+        for s in range(0, n, MAX_RAYS):
+            e = min(n, s + MAX_RAYS)
+            out.append(self._cast(x, y, None if fx is None else fx[s:e], None if fy is None else fy[s:e],
+                                  tx[s:e], ty[s:e], z))
+        return np.concatenate(out)
 
+    def _cast1(self, fx, fy, tx, ty, z):
+        """One ray: (fraction, nx, ny), fraction None when nothing is hit."""
+        pb = pybullet()
+        a = self._from1
+        b = self._to1
+        a[0, 0] = fx
+        a[0, 1] = fy
+        a[0, 2] = z
+        b[0, 0] = tx
+        b[0, 1] = ty
+        b[0, 2] = z
+        h = pb.rayTestBatch(a, b, physicsClientId=self._client)[0]
+        self.rays += 1
+        if h[0] < 0:
+            return None, 0.0, 0.0
+        return h[2], h[4][0], h[4][1]
 
-def rest_height(obj: ObjectSpec) -> float:
-    """Height of the object's centre when it stands on the ground."""
-    return obj.height / 2 if obj.shape != "sphere" else obj.radius
+    @staticmethod
+    def _cell_ray(px, py, ux, uy, r, cx, cy):
+        """Graphics.SweepCircle for a cuboid cell (half size 0.5), scalar: the
+        entry distance, or -1 (missed, or exited within 0.1)."""
+        h = 0.5 + r
+        if abs(ux) < AXIS_EPS:
+            if px < cx - h or px > cx + h:
+                return -1.0
+            tx1, tx2 = -math.inf, math.inf
+        else:
+            tx1 = (cx - h - px) / ux
+            tx2 = (cx + h - px) / ux
+            if tx1 > tx2:
+                tx1, tx2 = tx2, tx1
+        if abs(uy) < AXIS_EPS:
+            if py < cy - h or py > cy + h:
+                return -1.0
+            ty1, ty2 = -math.inf, math.inf
+        else:
+            ty1 = (cy - h - py) / uy
+            ty2 = (cy + h - py) / uy
+            if ty1 > ty2:
+                ty1, ty2 = ty2, ty1
+        t_enter = tx1 if tx1 > ty1 else ty1
+        t_exit = tx2 if tx2 < ty2 else ty2
+        if t_enter > t_exit or t_exit <= NEAR_EXIT:
+            return -1.0
+        return t_enter if t_enter > 0.0 else 0.0
 
+    def _near_pass(self, px, py, ux, uy, r, cells):
+        """The original's per-cell answer over `cells` (scalar), or None."""
+        best = None
+        for (cx, cy) in cells:
+            t = self._cell_ray(px, py, ux, uy, r, cx, cy)
+            if t >= 0.0 and (best is None or t < best):
+                best = t
+        return best
 
-__all__ = ["World", "HZ", "DT", "rest_height", "static_mesh"]
+    @staticmethod
+    def _near_pass_many(px, py, ux, uy, r, cells):
+        """`_near_pass` for arrays of directions (k,): the best entry per ray,
+        inf where no cell counts."""
+        k = len(ux)
+        cx = np.array([c[0] for c in cells])[None, :]
+        cy = np.array([c[1] for c in cells])[None, :]
+        h = 0.5 + r
+        U = ux[:, None]
+        V = uy[:, None]
+        zx = np.abs(U) < AXIS_EPS
+        zy = np.abs(V) < AXIS_EPS
+        safe_u = np.where(zx, 1.0, U)
+        safe_v = np.where(zy, 1.0, V)
+        a1 = (cx - h - px) / safe_u
+        a2 = (cx + h - px) / safe_u
+        b1 = (cy - h - py) / safe_v
+        b2 = (cy + h - py) / safe_v
+        tx1 = np.where(zx, -np.inf, np.minimum(a1, a2))
+        tx2 = np.where(zx, np.inf, np.maximum(a1, a2))
+        ty1 = np.where(zy, -np.inf, np.minimum(b1, b2))
+        ty2 = np.where(zy, np.inf, np.maximum(b1, b2))
+        out_x = zx & ((px < cx - h) | (px > cx + h))
+        out_y = zy & ((py < cy - h) | (py > cy + h))
+        enter = np.maximum(tx1, ty1)
+        leave = np.minimum(tx2, ty2)
+        ok = ~out_x & ~out_y & (enter <= leave) & (leave > NEAR_EXIT)
+        t = np.where(ok, np.maximum(enter, 0.0), np.inf)
+        return t.min(axis=1) if k else np.zeros(0)
+
+    def sweep(self, x: float, y: float, ux: float, uy: float, r: float, limit: float) -> float:
+        """How far a disc of radius r at (x, y) sweeps along the unit (ux, uy)
+        before a solid tile stops it (the original's ray rule, see the module
+        notes); MAXT if no tile does within `limit`."""
+        if not self.any_solid or not (limit > 0.0):
+            return MAXT
+        z = self._ensure_body(r)
+        inside = self.inside(x, y, r)
+        if not inside:
+            f, _, _ = self._cast1(x, y, x + ux * limit, y + uy * limit, z)
+            if f is None:
+                return MAXT
+            d = f * limit
+            if d > NEAR_EXIT:
+                return d
+        cells = self._cells_near(x, y, r + NEAR_EXIT + 1e-9)
+        best = self._near_pass(x, y, ux, uy, r, cells)
+        if best is not None and best <= NEAR_EXIT:
+            return best
+        if limit <= NEAR_EXIT:
+            return MAXT if best is None else best
+        sx = x + ux * NEAR_EXIT
+        sy = y + uy * NEAR_EXIT
+        rest = limit - NEAR_EXIT
+        f, _, _ = self._cast1(sx, sy, x + ux * limit, y + uy * limit, z)
+        if f is None:
+            return MAXT if best is None else best
+        d = NEAR_EXIT + f * rest
+        return d if best is None or d < best else best
+
+    def sweep_many(self, x: float, y: float, ux: np.ndarray, uy: np.ndarray, r: float,
+                   limit) -> np.ndarray:
+        """`sweep` for many unit directions from one origin (one batched ray call,
+        plus one more for the rare rays that need the 0.1 rule)."""
+        n = len(ux)
+        if not self.any_solid or n == 0:
+            return np.full(n, MAXT)
+        limit = np.asarray(limit, dtype=float)
+        if limit.shape != (n,):
+            limit = np.full(n, float(limit))
+        z = self._ensure_body(r)
+        if self.inside(x, y, r):
+            out = np.full(n, MAXT)
+            todo = np.flatnonzero(limit > 0.0)
+        else:
+            frac = self._cast(x, y, None, None, x + ux * limit, y + uy * limit, z)
+            d = frac * limit
+            hit = frac < 1.0
+            out = np.where(hit, d, MAXT)
+            need = hit & (d <= NEAR_EXIT) & (limit > 0.0)
+            if not need.any():
+                return out
+            todo = np.flatnonzero(need)
+        if len(todo) == 0:
+            return out
+        cells = self._cells_near(x, y, r + NEAR_EXIT + 1e-9)
+        if not cells:
+            best = np.full(len(todo), np.inf)
+        else:
+            best = self._near_pass_many(x, y, ux[todo], uy[todo], r, cells)
+        near = best <= NEAR_EXIT
+        out[todo] = np.where(np.isinf(best), MAXT, best)
+        far = todo[~near & (limit[todo] > NEAR_EXIT)].tolist()
+        if far:
+            far = np.array(far)
+            lim = limit[far]
+            fu, fv = ux[far], uy[far]
+            f = self._cast(0.0, 0.0, x + fu * NEAR_EXIT, y + fv * NEAR_EXIT, x + fu * lim, y + fv * lim, z)
+            d = np.where(f < 1.0, NEAR_EXIT + f * (lim - NEAR_EXIT), MAXT)
+            out[far] = np.minimum(out[far], d)
+        return out
+
+    # --- movement ----------------------------------------------------------------------
+    def move_hits(self, x: float, y: float, dx: float, dy: float, r: float):
+        """The original's `TryVoxels2D` for a disc of radius r moving by (dx, dy)
+        this step: a list of (t, nx, ny) hits, t in [0, 1] the fraction of the
+        step, n the surface normal (against the motion). From outside every
+        inflated tile (the usual case) this is the first entry, by one ray;
+        from inside one, every cell the move touches, analytically."""
+        if not self.any_solid:
+            return ()
+        L = math.sqrt(dx * dx + dy * dy)
+        if self.clearance(x, y) - r > L + 1e-9:
+            return ()
+        if self.inside(x, y, r):
+            return self._move_hits_exact(x, y, dx, dy, r)
+        z = self._ensure_body(r)
+        f, nx, ny = self._cast1(x, y, x + dx, y + dy, z)
+        if f is None:
+            return ()
+        return ((f, nx, ny),)
+
+    def _move_hits_exact(self, x, y, dx, dy, r):
+        from beyond_grid.movement import sweep_circle_aabb
+        reach = r + 0.5 + math.sqrt(dx * dx + dy * dy)
+        hits = []
+        for (cx, cy) in self._cells_near(x, y, reach):
+            h = sweep_circle_aabb(x, y, dx, dy, r, cx, cy, 0.5, 0.5)
+            if h is not None:
+                hits.append(h)
+        return hits

@@ -1,20 +1,23 @@
-"""`python -m dsl`: check, format and measure policy programs from a shell.
+"""`python -m dsl`: check and format programs from a shell.
 
-    python -m dsl check PROGRAM --sensor goal:object [--template cat] [--feature tiles]
+    python -m dsl check PROGRAM [--sensor goal:object ...] [--template Cat ...]
+                                [--type action] [--binder object] [--effects] [--tiles] [--sketch]
     python -m dsl format PROGRAM [--width 72]
 
 PROGRAM is the program text, `@file` for a file's contents, or `-` for stdin.
-Errors print one line on stderr and exit with status 2.
+`check` prints the canonical (desugared) text on stdout and its size on
+stderr. Errors print one line on stderr and exit with status 2.
 """
 from __future__ import annotations
 
 import argparse
 import sys
 
+from dsl.env import Env
 from dsl.errors import DslError
-from dsl.signature import Signature
 from dsl.syntax import parse, pretty
-from dsl.typecheck import typecheck
+from dsl.typecheck import check
+from dsl.types import SENSOR_TYPES, Type, parse_type
 
 
 def read_program(arg: str) -> tuple[str, str]:
@@ -31,18 +34,44 @@ def read_program(arg: str) -> tuple[str, str]:
     return arg, "program"
 
 
+def _type(text: str, what: str) -> Type:
+    t = parse_type(text)
+    if t is None:
+        names = ", ".join(str(t) for t in SENSOR_TYPES + (Type.ACTION, Type.VOID))
+        raise DslError(f"unknown type '{text}' in {what} (types: {names})", origin="arguments")
+    return t
+
+
+def env_from_args(sensors, templates, binders=(), effects=False, tiles=False, holes=False) -> Env:
+    names = {}
+    for k, spec in enumerate(sensors):
+        name, sep, tname = spec.partition(":")
+        if not sep or not name:
+            raise DslError(f"--sensor wants NAME:TYPE, got '{spec}'", origin="arguments")
+        if name in names:
+            raise DslError(f"--sensor '{name}' given twice", origin="arguments")
+        names[name] = (k, _type(tname, f"--sensor {spec}"))
+    return Env(names=names, templates=tuple(templates),
+               binders=tuple(_type(b, "--binder") for b in binders),
+               effects=effects, tiles=tiles, holes=holes)
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m dsl", description="Check and format policy programs.")
+    ap = argparse.ArgumentParser(prog="python -m dsl", description="Check and format programs.")
     sub = ap.add_subparsers(dest="cmd", required=True)
-    check = sub.add_parser("check", help="parse and type-check; print the canonical text and size")
-    check.add_argument("program", help="program text, @file, or - for stdin")
-    check.add_argument("--sensor", action="append", default=[], metavar="NAME:TYPE",
-                       help="a sensor of the game (repeatable), e.g. goal:object")
-    check.add_argument("--template", action="append", default=[], metavar="NAME",
-                       help="a template name for rundist (repeatable)")
-    check.add_argument("--feature", action="append", default=[], choices=["tiles", "equipment"],
-                       help="an optional construct family the game has (repeatable)")
-    check.add_argument("--sketch", action="store_true", help="allow HOLE:type nodes")
+    chk = sub.add_parser("check", help="parse and type-check; print the canonical text and size")
+    chk.add_argument("program", help="program text, @file, or - for stdin")
+    chk.add_argument("--sensor", action="append", default=[], metavar="NAME:TYPE",
+                     help="a sensor or let of the template (repeatable), e.g. goal:object")
+    chk.add_argument("--template", action="append", default=[], metavar="NAME",
+                     help="a template of the game, in index order (repeatable)")
+    chk.add_argument("--type", default="action", metavar="TYPE",
+                     help="the type the program must have (default action; 'any' for none)")
+    chk.add_argument("--binder", action="append", default=[], metavar="TYPE",
+                     help="a root binder #0, #1, ... (an onCollision handler: --binder object)")
+    chk.add_argument("--effects", action="store_true", help="allow effects (a script, not a policy)")
+    chk.add_argument("--tiles", action="store_true", help="the game has tiles")
+    chk.add_argument("--sketch", action="store_true", help="allow HOLE:type nodes")
     fmt = sub.add_parser("format", help="print the program pretty-printed")
     fmt.add_argument("program", help="program text, @file, or - for stdin")
     fmt.add_argument("--width", type=int, default=72, help="line width (default 72)")
@@ -53,8 +82,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.cmd == "format":
             print(pretty(node, width=args.width))
             return 0
-        sig = Signature.from_strings(args.sensor, args.template, args.feature)
-        typecheck(node, sig, allow_holes=args.sketch, source=text, origin=origin)
+        env = env_from_args(args.sensor, args.template, args.binder, args.effects,
+                            args.tiles, args.sketch)
+        expected = None if args.type == "any" else _type(args.type, "--type")
+        check(node, env, expected, source=text, origin=origin)
         print(node)
         print(f"size {node.size}", file=sys.stderr)
         return 0

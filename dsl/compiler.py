@@ -1,596 +1,881 @@
-"""Compile a typed program to a fast Python function over a Perception.
+"""Compiling checked expressions to fast Python functions.
 
-The program is turned into Python source once and `exec`-ed. What makes it
-fast:
+`compile_expr(node, env)` type-checks `node` and returns
+`fn(rt, me, binders=()) -> value`: one generated Python function per
+program (no per-node call overhead; helpers only for the constructs that
+need a few lines), talking to the world only through `dsl.runtime.Runtime`.
 
-* every distinct sub-expression is computed at most once per frame (the
-  environment maps expression trees to local variables; an `if` branch sees
-  what was computed before it, never what a sibling branch computed);
-* `maxDirection` evaluates its body over all DIRECTIONS sampled directions at
-  once with numpy: inside a lambda body a float is an array and a vector a pair
-  of arrays; everything in the body that does not mention `#0` is computed
-  once, as a scalar, outside it; vectors known to be unit length are never
-  normalised again;
-* rays are batched: the policy yields its ray requests instead of casting them
-  one by one (see `_Codegen.action` for which rays go in which round).
-
-Semantics of each construct: one emitter below per grammar row, documented in
-docs/dsl.md.
+The meanings are the original's (mxgmn/BeyondTheGrid `Script.Execute`),
+in float64; docs/dsl.md states each. `maxDirection` evaluates its body once
+over the 32 directions as numpy arrays (so a `(maxDirection (raydist #0))`
+is one `rt.sweep` call of 32 rays, and every independent ray inside one
+body shares that call); a body that draws random numbers, has effects or
+uses its direction where arrays cannot go falls back to a loop of 32
+scalar evaluations with the same result.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
+from dsl.env import Env
 from dsl.errors import DslError
-from dsl.grammar import ALIGNED_COS, BY_NAME, DIRECTIONS, FAR, HOLE, LAMBDA_VAR, RAY_RULES
-from dsl.perception import GAP, RAY, Action, Perception
-from dsl.signature import Signature
-from dsl.syntax import Node, parse, to_text
-from dsl.typecheck import typecheck
+from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, CONSTANT, DIRECTION_STEP,
+                         GAP_ANGLE, MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS,
+                         ZERO_SQ)
+from dsl.runtime import NONE, PASS
+from dsl.syntax import Node, to_text
+from dsl.typecheck import analyse
 from dsl.types import Type
 
-EPS = 1e-9
-TIE = 1e-9   # maxDirection values this close (relative) to the best count as tied
-MAX_NESTING = 90  # Python refuses more than 100 levels of indentation
+assert ALIGNMENT_POWER == 0.25   # computed as sqrt(sqrt(x)) below
+NAN = float("nan")
+INF = float("inf")
+ZERO = (0.0, 0.0)
+
+# maxDirection's directions, in the original's evaluation order: offsets
+# 0, +1, -1, +2, -2, ..., +15, -15, +16 steps of pi/32 from the heading.
+OFFSETS = [0] + [s * k for k in range(1, NUM_RAYS // 2) for s in (1, -1)] + [NUM_RAYS // 2]
+assert len(OFFSETS) == NUM_RAYS
+ROT_C = np.array([math.cos(k * DIRECTION_STEP) for k in OFFSETS])
+ROT_S = np.array([math.sin(k * DIRECTION_STEP) for k in OFFSETS])
+_GC, _GS = math.cos(GAP_ANGLE), math.sin(GAP_ANGLE)
+
+RANDOM_OPS = frozenset({"UNIFORM", "COIN", "RANDOM_DIRECTION"})
+# ops whose array form the vectorised maxDirection body knows
+_VEC_OPS = frozenset({
+    "LEFT", "RIGHT", "MINUS_VV", "PLUS_VV", "MULT_FV", "X2_V", "MULT_FF", "X2_F", "SQUARE",
+    "PLUS_FF", "MINUS_FF", "OPP_F", "DOTPRODUCT", "ALIGNMENT_VV", "RAYDIST", "GAP", "RUNDIST",
+})
+_RAY_KIND = {"RAYDIST": 0, "GAP": 1, "RUNDIST": 2}
+_RAY_NAMES = frozenset({"raydist", "gap", "rundist"})
 
 
-def direction_offsets(k: int = DIRECTIONS) -> np.ndarray:
-    """Angles (radians, counter-clockwise from the facing) of the sampled
-    directions, in tie-break order: 0, +1, -1, +2, -2, ... steps, so that among
-    equal maxima the smallest turn wins, left before right."""
-    steps = [0]
-    for s in range(1, k // 2 + 1):
-        steps.append(s)
-        if len(steps) < k and s != k - s:
-            steps.append(-s)
-    return np.array(steps[:k], dtype=float) * (2 * math.pi / k)
+# ---------------------------------------------------------------------------
+# scalar helpers (the constructs that need more than an expression)
+# ---------------------------------------------------------------------------
+
+def _fmin(a, b):
+    """.NET MathF.Min: NaN if either is NaN."""
+    if a != a or b != b:
+        return NAN
+    return a if a < b else b
 
 
-_OFFSETS = direction_offsets()
-_C = np.cos(_OFFSETS)
-_S = np.sin(_OFFSETS)
+def _fmax(a, b):
+    if a != a or b != b:
+        return NAN
+    return a if a > b else b
 
 
-# --- run-time helpers (semantics shared by many call sites) -----------------
-
-def _unit(x, y, fx, fy):
-    n = math.hypot(x, y)
-    if n < EPS:
-        return fx, fy
-    return x / n, y / n
-
-
-def _unit_v(x, y, fx, fy):
-    n = np.hypot(x, y)
-    ok = n >= EPS
-    safe = np.where(ok, n, 1.0)
-    return np.where(ok, x / safe, fx), np.where(ok, y / safe, fy)
+def _fdiv(a, b):
+    """IEEE division (Python raises on /0)."""
+    if b != 0.0:
+        return a / b
+    if a != a or a == 0.0:
+        return NAN
+    return math.copysign(INF, a) * math.copysign(1.0, b)
 
 
-_SWEEP = [None, None, None, None]
+def _and(a, b):          # both sides evaluated (the original's AND)
+    return bool(a) and bool(b)
 
 
-def _sweep(fx, fy):
-    """The sampled directions for this facing (one-entry cache: a frame asks
-    for them several times)."""
-    c = _SWEEP
-    if fx != c[0] or fy != c[1]:
-        c[0], c[1], c[2], c[3] = fx, fy, _C * fx - _S * fy, _S * fx + _C * fy
-    return c[2], c[3]
+def _or(a, b):
+    return bool(a) or bool(b)
 
 
-def _distance(P, a, b):
-    if a is None or b is None:
-        return FAR
-    ax, ay = P.where(a)
-    bx, by = P.where(b)
-    return math.hypot(bx - ax, by - ay)
+def _go(v):
+    x, y = v
+    if x == 0.0 and y == 0.0:
+        return (0, False, x, y)
+    return (1, False, x, y)
 
 
-def _to(P, px, py, o):
-    if o is None:
-        return 0.0, 0.0
-    ox, oy = P.where(o)
-    return ox - px, oy - py
+def _turn(v):
+    return (0, False, v[0], v[1])
 
 
-def _heading(P, o):
-    if o is None:
-        return 0.0, 0.0
-    return P.heading(o)
+def _use(rt, me):
+    h = rt.heading(me)
+    return (0, True, h[0], h[1])
 
 
-def _goto(P, px, py, fx, fy, o):
-    if o is None:
-        return (fx, fy, False, False)
-    ox, oy = P.where(o)
-    dx, dy = ox - px, oy - py
-    n = math.hypot(dx, dy)
-    if n < EPS:
-        return (fx, fy, True, False)
-    ux, uy = dx / n, dy / n
-    return (ux, uy, ux * fx + uy * fy >= ALIGNED_COS, False)
+def _goto(rt, me, o):
+    if o < 0:
+        return PASS
+    gx, gy = rt.pos(o)
+    sx, sy = rt.pos(me)
+    vx = gx - sx
+    vy = gy - sy
+    if vx == 0.0 and vy == 0.0:
+        return (0, False, vx, vy)
+    # CanReach: the goal is outside both turning circles (centres TURN_RADIUS
+    # to the left and right of self), shrunk by both radii.
+    small = TURN_RADIUS - (rt.radius(me) + rt.radius(o))
+    if small > 0.0:
+        hx, hy = rt.heading(me)
+        ox = -hy * TURN_RADIUS
+        oy = hx * TURN_RADIUS
+        s2 = small * small
+        ax, ay = vx + ox, vy + oy
+        bx, by = vx - ox, vy - oy
+        if not (ax * ax + ay * ay >= s2 and bx * bx + by * by >= s2):
+            return (0, False, vx, vy)
+    return (1, False, vx, vy)
 
 
-_GLOBALS = {
-    "np": np, "math": math, "FAR": FAR, "ALIGNED_COS": ALIGNED_COS, "TIE": TIE,
-    "_C": _C, "_S": _S, "_unit": _unit, "_unit_v": _unit_v, "_distance": _distance,
-    "_sweep": _sweep, "_to": _to, "_heading": _heading, "_goto": _goto,
-}
+def _dir(rt, o):
+    return ZERO if o < 0 else rt.heading(o)
 
 
-@dataclass(frozen=True)
-class CompiledPolicy:
-    """A program ready to run: `policy(P)` returns the frame's action."""
-
-    node: Node
-    fn: Callable        # fn(P) -> action, casting its rays with P.cast
-    rounds: Callable    # the same as a generator yielding its ray requests, or
-                        # None when the policy casts no rays (then call fn)
-    source: str         # the generated Python, for reading and debugging
-
-    @property
-    def text(self) -> str:
-        return to_text(self.node)
-
-    @property
-    def size(self) -> int:
-        return self.node.size
-
-    @property
-    def staged(self) -> bool:
-        return self.rounds is not None
-
-    def __call__(self, P: Perception) -> Action:
-        return self.fn(P)
+def _to(rt, me, o):
+    if o < 0 or o == rt.equipped(me):
+        return ZERO
+    gx, gy = rt.pos(o)
+    sx, sy = rt.pos(me)
+    vx, vy = gx - sx, gy - sy
+    n = math.sqrt(vx * vx + vy * vy)
+    if n < COINCIDENT:
+        return ZERO
+    return (vx / n, vy / n)
 
 
-class _Codegen:
-    def __init__(self, sig: Signature):
-        self.sig = sig
-        self.lines: list[str] = []
-        self.count = 0
-        self.tindex = {name: i for i, name in enumerate(sig.templates)}
-        self.ray_keys: dict[tuple[int, Node], int] = {}
-        self._free0: dict[Node, bool] = {}
-        self._depth: dict[Node, int] = {}
-        self.leaves = 0
-        self.emitters = {
-            "2.5": self.e_const, "x2": self.e_x2, "*": self.e_mul,
-            "distance": self.e_distance, "alignment": self.e_alignment,
-            "aligned": self.e_aligned, "<": self.e_less, "==": self.e_eq,
-            "not": self.e_not, "tile": self.e_tile,
-            "raydist": self.e_ray, "rundist": self.e_ray, "gap": self.e_ray,
-            "self": self.e_self, "none": self.e_none, "equipped": self.e_equipped,
-            LAMBDA_VAR: self.e_lambda_var, "dir": self.e_dir, "to": self.e_to,
-            "from": self.e_from, "left": self.e_left, "right": self.e_right,
-            "-": self.e_sub, "maxDirection": self.e_maxdir,
-        }
+def _from(rt, me, o):
+    if o < 0 or o == rt.equipped(me):
+        return ZERO
+    gx, gy = rt.pos(o)
+    sx, sy = rt.pos(me)
+    vx, vy = gx - sx, gy - sy
+    n = math.sqrt(vx * vx + vy * vy)
+    if n < COINCIDENT:
+        return tuple(rt.heading(me))
+    return (-vx / n, -vy / n)
 
-    # --- analysis ---------------------------------------------------------
-    def free0(self, node: Node) -> bool:
-        """Whether the value depends on the innermost lambda's #0 (so is an
-        array over the sampled directions)."""
-        got = self._free0.get(node)
-        if got is None:
-            if node.op == LAMBDA_VAR:
-                got = True
-            elif node.op == "maxDirection":
-                got = False
-            else:
-                got = any(self.free0(a) for a in node.args)
-            self._free0[node] = got
-        return got
 
-    def depth(self, node: Node) -> int:
-        """How many rounds of rays it takes to know this value."""
-        got = self._depth.get(node)
-        if got is None:
-            if node.op in RAY_RULES:
-                got = 1 + self.depth(node.args[0])
-            else:
-                got = max((self.depth(a) for a in node.args), default=0)
-            self._depth[node] = got
-        return got
+def _distance(rt, a, b):
+    if a < 0 or b < 0:
+        return rt.width + rt.height
+    return rt.body_gap(a, b) - NEAR_DISTANCE
 
-    @staticmethod
-    def is_unit(node: Node) -> bool:
-        """Statically a unit vector (never zero), so no need to normalise."""
-        if node.op in (LAMBDA_VAR, "maxDirection"):
-            return True
-        if node.op in ("left", "right"):
-            return _Codegen.is_unit(node.args[0])
-        return node.op == "dir" and node.args[0].op == "self"
 
-    def ray_key(self, node: Node) -> tuple[int, int]:
-        kind = GAP if node.op == "gap" else RAY
-        key = self.ray_keys.setdefault((kind, node.args[0]), len(self.ray_keys))
-        return key, kind
+def _alignment(a, b):
+    ax, ay = a
+    bx, by = b
+    la = math.sqrt(ax * ax + ay * ay)
+    lb = math.sqrt(bx * bx + by * by)
+    if la == 0.0 or lb == 0.0:          # Normalize(0) is NaN
+        return NAN
+    d = (ax / la) * (bx / lb) + (ay / la) * (by / lb)
+    base = 0.5 * (1.0 + d)
+    if not base >= 0.0:                 # NaN, or a rounding below -1
+        return NAN
+    return math.sqrt(math.sqrt(base))
 
-    def first_round_rays(self, node: Node) -> list[Node]:
-        """Rays under `node` whose directions need no other ray, once per key."""
-        seen, out = set(), []
-        for n in node.walk():
-            if n.op in RAY_RULES and self.depth(n.args[0]) == 0:
-                key = self.ray_key(n)
-                if key not in seen:
-                    seen.add(key)
-                    out.append(n)
-        return out
 
-    # --- emission ---------------------------------------------------------
-    def fresh(self, prefix: str = "v") -> str:
-        self.count += 1
-        return f"{prefix}{self.count}"
+def _unit(v):
+    """(ux, uy, status): status 0 ok, -1 near-zero (|v|^2 < 1e-6), 1 NaN or
+    infinite."""
+    x, y = v
+    sq = x * x + y * y
+    if sq < ZERO_SQ:
+        return 0.0, 0.0, -1
+    if not sq < INF:
+        return 0.0, 0.0, 1
+    n = math.sqrt(sq)
+    return x / n, y / n, 0
 
-    def emit(self, ind: int, text: str):
-        self.lines.append("    " * ind + text)
 
-    def value(self, node: Node, env: dict, ind: int):
-        """Emit code computing `node` (unless already in `env`); return the
-        expression(s) holding it: a string, or an (x, y) pair for vectors."""
-        got = env.get(node)
-        if got is not None:
-            return got
-        if node.op in self.sig.sensors:
-            got = self.e_sensor(node, env, ind)
+def _raydist(rt, me, v):
+    ux, uy, bad = _unit(v)
+    if bad:
+        return -1.0 if bad < 0 else NAN
+    return float(rt.sweep(me, ux, uy))
+
+
+def _gap(rt, me, v):
+    ux, uy, bad = _unit(v)
+    if bad:
+        return -1.0 if bad < 0 else NAN
+    lx, ly = ux * _GC + uy * _GS, -ux * _GS + uy * _GC      # rotated -2pi/128
+    rx, ry = ux * _GC - uy * _GS, ux * _GS + uy * _GC       # rotated +2pi/128
+    t = rt.sweep(me, np.array((ux, lx, rx)), np.array((uy, ly, ry)))
+    dv, dl, dr = float(t[0]), float(t[1]), float(t[2])
+    return _fmax(abs(dv - dl), abs(dv - dr))
+
+
+def _targets(rt, t):
+    """(positions, radius, speed) of the objects of template t (radius and
+    speed are the template's, as the original's t.size and t.speed)."""
+    objs = rt.objects_of(t)
+    if not objs:
+        return (), 0.0, 1.0
+    o = objs[0]
+    return [rt.pos(o) for o in objs], rt.radius(o), rt.speed(o)
+
+
+def _circle_dist(rt, me, ux, uy, px, py):
+    R = 0.25 * (rt.width + rt.height)
+    rr = R - rt.radius(me)
+    dot = ux * px + uy * py
+    disc = dot * dot + rr * rr - (px * px + py * py)
+    return -dot + math.sqrt(disc) if disc >= 0.0 else NAN
+
+
+def _rundist(rt, me, v, t):
+    ux, uy, bad = _unit(v)
+    if bad:
+        return -1.0 if bad < 0 else NAN
+    px, py = rt.pos(me)
+    rs = rt.radius(me)
+    best = 1e6
+    points, rq, sq_ = _targets(rt, t)
+    if points:
+        D = rs + rq
+        k = _fdiv(sq_, rt.speed(me))
+        omk2 = 1.0 - k * k
+    for qx, qy in points:
+        dx, dy = px - qx, py - qy
+        dsq = dx * dx + dy * dy
+        if dsq <= D * D:
+            return 0.0
+        dot = dx * ux + dy * uy
+        kd = k * D
+        kdm = kd - dot
+        disc = kdm * kdm - omk2 * (dsq - D * D)
+        if dot < kd and disc >= 0.0:
+            f = _fdiv(kdm - math.sqrt(disc), omk2)
+            if f < best:
+                best = f
+    ray = float(rt.sweep(me, ux, uy))
+    return _fmin(_circle_dist(rt, me, ux, uy, px, py), _fmin(best, ray))
+
+
+def _tile(rt, me, v):
+    px, py = rt.pos(me)
+    x = px + v[0]
+    y = py + v[1]
+    if not (abs(x) < INF and abs(y) < INF):
+        return False
+    return rt.surface(x, y) == "E"
+
+
+def _near(rt, a, b):
+    if a < 0 or b < 0:
+        return False
+    return rt.body_gap(a, b) <= NEAR_DISTANCE
+
+
+def _sees(rt, a, b):
+    if a < 0 or b < 0:
+        return False
+    return bool(rt.line_of_sight(a, b))
+
+
+def _beamcast(rt, me, v):
+    x, y = v
+    n = math.sqrt(x * x + y * y)
+    if not 0.0 < n < INF:
+        return NONE
+    return rt.beamcast(me, x / n, y / n)
+
+
+def _equipped(rt, o):
+    return NONE if o < 0 else rt.equipped(o)
+
+
+def _holder(rt, o):
+    return NONE if o < 0 else rt.holder(o)
+
+
+def _closest_t(rt, origin, t, visible):
+    if origin < 0:
+        return NONE
+    best, bd = NONE, CLOSEST_START
+    for o in rt.objects_of(t):
+        if o == origin or rt.holder(o) >= 0:
+            continue
+        d = rt.body_gap(origin, o)
+        if d < bd and (not visible or rt.sees(origin, o)):
+            best, bd = o, d
+    return best
+
+
+def _closest_p(rt, origin, pred, visible, pure):
+    if origin < 0:
+        return NONE
+    best, bd = NONE, CLOSEST_START
+    for o in list(rt.objects()):
+        if o == origin or rt.holder(o) >= 0:
+            continue
+        if pure:        # order-free: test the cheap distance first
+            d = rt.body_gap(origin, o)
+            if d < bd and pred(o) and (not visible or rt.sees(origin, o)):
+                best, bd = o, d
+        else:           # the original's order (the predicate draws or acts)
+            if visible and not rt.sees(origin, o):
+                continue
+            if not pred(o):
+                continue
+            d = rt.body_gap(origin, o)
+            if d < bd:
+                best, bd = o, d
+    return best
+
+
+def _amount(rt, t):
+    return float(len(rt.objects_of(t))) if t >= 0 else 0.0
+
+
+def _foreach(rt, t, body):
+    if t >= 0:
+        for o in list(rt.objects_of(t)):
+            body(o)
+
+
+def _for(n, body):
+    c = n
+    while c > 0.0:
+        body()
+        c -= 1.0
+
+
+def _damage(rt, target, amount, source):
+    if target >= 0:
+        rt.damage(target, amount, source)
+
+
+def _destroy(rt, o):
+    if o >= 0:
+        rt.destroy(o)
+
+
+def _throw(rt, o, v):
+    if o >= 0:
+        rt.throw(o, v[0], v[1])
+
+
+def _position(rt, o, x, y):
+    if o >= 0:
+        rt.set_position(o, x, y)
+
+
+def _position_v(rt, o, v):
+    if o >= 0:
+        rt.set_position(o, v[0], v[1])
+
+
+def _put_on(rt, item, holder):
+    if item >= 0 and holder >= 0:
+        rt.put_on(item, holder)
+
+
+def _directions(rt, me):
+    hx, hy = rt.heading(me)
+    return hx * ROT_C - hy * ROT_S, hx * ROT_S + hy * ROT_C
+
+
+def _best(f, ux, uy):
+    """max * argmax over the 32 values in order: strict > from -1e6 (ties to
+    the first), NaN never wins."""
+    if type(f) is not np.ndarray or f.shape != (NUM_RAYS,):
+        f = np.broadcast_to(np.asarray(f, dtype=float), (NUM_RAYS,))
+    i = int(f.argmax())
+    m = float(f[i])
+    if m != m:                          # argmax stops at the first NaN
+        f = np.where(f != f, -INF, f)
+        i = int(f.argmax())
+        m = float(f[i])
+    if not m > MAX_DIRECTION_START:
+        return ZERO
+    return (m * float(ux[i]), m * float(uy[i]))
+
+
+def _maxdir_vec(rt, me, body):
+    hx, hy = rt.heading(me)
+    ux = hx * ROT_C - hy * ROT_S
+    uy = hx * ROT_S + hy * ROT_C
+    with np.errstate(all="ignore"):
+        f = body((ux, uy))
+    return _best(f, ux, uy)
+
+
+def _maxdir_loop(rt, me, body):
+    ux, uy = _directions(rt, me)
+    best, arg = MAX_DIRECTION_START, None
+    for n in range(NUM_RAYS):
+        x, y = float(ux[n]), float(uy[n])
+        f = body((x, y))
+        if f > best:
+            best, arg = f, (x, y)
+    if arg is None:
+        return ZERO
+    return (best * arg[0], best * arg[1])
+
+
+# ---------------------------------------------------------------------------
+# array helpers (inside a vectorised maxDirection body)
+# ---------------------------------------------------------------------------
+
+def _alignment_v(a, b):
+    ax, ay = a
+    bx, by = b
+    la = np.sqrt(ax * ax + ay * ay)
+    lb = np.sqrt(bx * bx + by * by)
+    d = (ax / la) * (bx / lb) + (ay / la) * (by / lb)
+    base = 0.5 * (1.0 + d)
+    return np.where(base >= 0.0, np.sqrt(np.sqrt(np.where(base >= 0.0, base, 0.0))), NAN)
+
+
+_SHAPE = (NUM_RAYS,)
+
+
+def _unit_v(v):
+    """(ux, uy, small, nan) for an array vector: small/nan are None when no
+    direction is near-zero/non-finite, else bool masks (those directions get
+    a placeholder (1, 0) to sweep)."""
+    x, y = v
+    if type(x) is not np.ndarray or x.shape != _SHAPE:
+        x = np.broadcast_to(np.asarray(x, dtype=float), _SHAPE)
+    if type(y) is not np.ndarray or y.shape != _SHAPE:
+        y = np.broadcast_to(np.asarray(y, dtype=float), _SHAPE)
+    sq = x * x + y * y
+    if sq.min() >= ZERO_SQ and sq.max() < INF:
+        n = np.sqrt(sq)
+        return x / n, y / n, None, None
+    small = sq < ZERO_SQ
+    nan = ~(sq < INF) & ~small
+    bad = small | nan
+    n = np.sqrt(np.where(bad, 1.0, sq))
+    return np.where(bad, 1.0, x / n), np.where(bad, 0.0, y / n), small, nan
+
+
+def _rundist_v(rt, me, ux, uy, ray, t):
+    """rundist over the 32 directions (runs inside np.errstate(all="ignore"))."""
+    px, py = rt.pos(me)
+    rs = rt.radius(me)
+    points, rq, sq_ = _targets(rt, t)
+    best = 1e6
+    if points:
+        q = np.array(points, dtype=float)
+        D = rs + rq
+        D2 = D * D
+        dx = px - q[:, 0]
+        dy = py - q[:, 1]
+        dsq = dx * dx + dy * dy
+        if (dsq <= D2).any():
+            return np.zeros(NUM_RAYS)
+        k = sq_ / rt.speed(me)
+        omk2 = 1.0 - k * k
+        if omk2 != 0.0:         # k = 1: every f is 0/0 = NaN, which never lowers the min
+            dot = dx[:, None] * ux + dy[:, None] * uy
+            kd = k * D
+            kdm = kd - dot
+            disc = kdm * kdm - (omk2 * (dsq - D2))[:, None]
+            f = (kdm - np.sqrt(disc)) / omk2
+            best = np.where((dot < kd) & (disc >= 0.0), f, 1e6).min(axis=0)
+    R = 0.25 * (rt.width + rt.height)
+    rr = R - rs
+    dot = ux * px + uy * py
+    disc = dot * dot + rr * rr - (px * px + py * py)
+    circ = np.sqrt(disc) - dot                      # NaN where the line misses the circle
+    return np.minimum(circ, np.minimum(best, ray))  # NaN propagates (MathF.Min)
+
+
+def _rays_v(rt, me, *requests):
+    """Every ray request of one maxDirection body in one rt.sweep call.
+    A request is (kind, vector, template): kind 0 raydist, 1 gap, 2 rundist."""
+    units = []
+    xs, ys = [], []
+    for kind, v, _t in requests:
+        u = _unit_v(v)
+        units.append(u)
+        ux, uy = u[0], u[1]
+        xs.append(ux)
+        ys.append(uy)
+        if kind == 1:
+            xs.append(ux * _GC + uy * _GS)
+            ys.append(uy * _GC - ux * _GS)
+            xs.append(ux * _GC - uy * _GS)
+            ys.append(ux * _GS + uy * _GC)
+    if len(xs) == 1:
+        t = rt.sweep(me, xs[0], ys[0])
+    else:
+        t = rt.sweep(me, np.concatenate(xs), np.concatenate(ys))
+    out = []
+    at = 0
+    for (kind, _v, tmpl), (ux, uy, small, nan) in zip(requests, units):
+        d = t[at:at + NUM_RAYS]
+        at += NUM_RAYS
+        if kind == 1:
+            dl = t[at:at + NUM_RAYS]
+            dr = t[at + NUM_RAYS:at + 2 * NUM_RAYS]
+            at += 2 * NUM_RAYS
+            r = np.maximum(np.abs(d - dl), np.abs(d - dr))
+        elif kind == 2:
+            r = _rundist_v(rt, me, ux, uy, d, tmpl)
         else:
-            got = self.emitters[node.op](node, env, ind)
-        env[node] = got
-        return got
+            r = d
+        if small is not None:
+            r = np.where(small, -1.0, np.where(nan, NAN, r))
+        out.append(r)
+    return out
 
-    def assign(self, ind: int, expr: str, prefix: str = "v") -> str:
-        name = self.fresh(prefix)
-        self.emit(ind, f"{name} = {expr}")
+
+_HELPERS = {name: obj for name, obj in globals().items()
+            if name.startswith("_") and callable(obj) and not name.startswith("__")}
+_HELPERS.update(PASS=PASS, ZERO=ZERO, NAN=NAN, INF=INF, NONE=NONE)
+
+
+# ---------------------------------------------------------------------------
+# code generation
+# ---------------------------------------------------------------------------
+
+class _NotVector(Exception):
+    """This maxDirection body needs the scalar loop."""
+
+
+class _Gen:
+    def __init__(self, res):
+        self.res = res
+        self.n = 0
+        self.consts: dict[str, object] = {}
+        self.batch: list = []
+        self.batch_name = ""
+
+    def tmp(self) -> str:
+        self.n += 1
+        return f"_t{self.n}"
+
+    def const(self, value) -> str:
+        name = f"_c{len(self.consts)}"
+        self.consts[name] = value
         return name
 
-    def assign2(self, ind: int, expr: str) -> tuple[str, str]:
-        x, y = self.fresh("x"), self.fresh("y")
-        self.emit(ind, f"{x}, {y} = {expr}")
-        return x, y
+    def kind(self, node, bs):
+        return self.res.get(node, bs)
 
-    def unit(self, node: Node, env: dict, ind: int) -> tuple[str, str]:
-        """The unit direction of a vector expression (zero -> facing)."""
-        key = ("unit", node)
-        got = env.get(key)
-        if got is None:
-            x, y = self.value(node, env, ind)
-            if self.is_unit(node):
-                got = (x, y)
-            else:
-                fn = "_unit_v" if self.free0(node) else "_unit"
-                got = self.assign2(ind, f"{fn}({x}, {y}, fx, fy)")
-            env[key] = got
-        return got
-
-    def ray_range(self, env: dict, ind: int) -> str:
-        got = env.get("RR")
-        if got is None:
-            got = env["RR"] = self.assign(ind, "P.ray_range", "RR")
-        return got
-
-    # --- constructs: floats -------------------------------------------------
-    def e_const(self, node, env, ind):
-        return "2.5"
+    # --- purity / dependence ------------------------------------------------------
+    def impure(self, node: Node, bs: tuple) -> bool:
+        """Whether evaluating node draws random numbers or has effects."""
+        kind, data, _ = self.kind(node, bs)
+        if kind == "rule":
+            if data.effect or data.op in RANDOM_OPS:
+                return True
+            for k, a in enumerate(node.args):
+                inner = bs + (data.binder_type,) if data.binder_arg == k else bs
+                if data.op == "STORE" and k == 0:
+                    continue
+                if self.impure(a, inner):
+                    return True
+        return False
 
     @staticmethod
-    def literal(text: str) -> float | None:
-        try:
-            return float(text)
-        except ValueError:
-            return None
+    def depends(node: Node, level: int) -> bool:
+        name = f"#{level}"
+        return any(n.op == name and not n.args for n in node.walk())
 
-    def e_x2(self, node, env, ind):
-        a = self.value(node.args[0], env, ind)
-        if self.literal(a) is not None:
-            return repr(2.0 * self.literal(a))
-        return self.assign(ind, f"2.0 * {a}")
+    # --- scalar expressions ---------------------------------------------------------
+    def expr(self, node: Node, bs: tuple, vec: int | None = None) -> str:
+        """Python source of node's value. vec: the level of the maxDirection
+        binder being vectorised (its value is a pair of arrays), or None."""
+        if vec is not None and self.depends(node, vec):
+            return self.vexpr(node, bs, vec)
+        kind, data, t = self.kind(node, bs)
+        if kind == "var":
+            return f"b{data}"
+        if kind == "num":
+            return repr(data) if math.isfinite(data) else self.const(data)
+        if kind == "tile":
+            return repr(data)
+        if kind == "load":
+            return f"rt.load(me, {data})"
+        if kind == "template":
+            return str(data)
+        if kind == "hole":
+            raise DslError("a hole cannot be compiled; fill it first")
+        return self.rule(node, data, bs)
 
-    def e_mul(self, node, env, ind):
-        a = self.value(node.args[0], env, ind)
-        b = self.value(node.args[1], env, ind)
-        if self.literal(a) is not None and self.literal(b) is not None:
-            return repr(self.literal(a) * self.literal(b))
-        return self.assign(ind, f"{a} * {b}")
+    def rule(self, node: Node, r, bs: tuple, vec: int | None = None) -> str:
+        op = r.op
+        args = node.args
 
-    def e_distance(self, node, env, ind):
-        a, b = node.args
-        if b.op == "self":
-            a, b = b, a
-        if a.op == "self" and b.op != "self":  # shares (to b) with the rest of the program
-            o = self.value(b, env, ind)
-            x, y = self.value(Node("to", (b,)), env, ind)
-            return self.assign(ind, f"(FAR if {o} is None else math.hypot({x}, {y}))")
-        return self.assign(ind, f"_distance(P, {self.value(a, env, ind)}, {self.value(b, env, ind)})")
+        def a(k):
+            return self.expr(args[k], bs, vec)
 
-    def cosine(self, node, env, ind) -> str:
-        ux, uy = self.unit(node.args[0], env, ind)
-        vx, vy = self.unit(node.args[1], env, ind)
-        return f"{ux} * {vx} + {uy} * {vy}"
+        if op == "DBVAR":
+            raise AssertionError("unreachable")
+        if op == "USE":
+            return "_use(rt, me)"
+        if op == "GO":
+            return f"_go({a(0)})"
+        if op == "TURN":
+            return f"_turn({a(0)})"
+        if op == "GOTO":
+            return f"_goto(rt, me, {a(0)})"
+        if op in ("EEQ_O", "EEQ_T", "EEQ_F"):
+            return f"({a(0)} == {a(1)})"
+        if op == "LESS":
+            return f"({a(0)} < {a(1)})"
+        if op == "MULT_FF":
+            return f"({a(0)} * {a(1)})"
+        if op == "SQUARE":
+            t = self.tmp()
+            return f"(({t} := {a(0)}) * {t})"
+        if op == "DISTANCE_OO":
+            return f"_distance(rt, {a(0)}, {a(1)})"
+        if op == "ALIGNMENT_VV":
+            fn = "_alignment_v" if vec is not None else "_alignment"
+            return f"{fn}({a(0)}, {a(1)})"
+        if op == "CONSTANT":
+            return repr(CONSTANT)
+        if op == "X2_F":
+            return f"(2.0 * {a(0)})"
+        if op == "SELF":
+            return "me"
+        if op == "NONE":
+            return "-1"
+        if op == "DIR":
+            if args[0].op == "self" and not args[0].args:
+                return "rt.heading(me)"
+            return f"_dir(rt, {a(0)})"
+        if op == "LEFT":
+            t = self.tmp()
+            return f"(-({t} := {a(0)})[1], {t}[0])"
+        if op == "RIGHT":
+            t = self.tmp()
+            return f"(({t} := {a(0)})[1], -{t}[0])"
+        if op == "TO":
+            return f"_to(rt, me, {a(0)})"
+        if op == "FROM":
+            return f"_from(rt, me, {a(0)})"
+        if op in ("MINUS_VV", "PLUS_VV"):
+            s = "-" if op == "MINUS_VV" else "+"
+            p, q = self.tmp(), self.tmp()
+            return f"(({p} := {a(0)})[0] {s} ({q} := {a(1)})[0], {p}[1] {s} {q}[1])"
+        if op == "MAX_DIRECTION":
+            return self.maxdir(node, bs)
+        if op == "FALSE":
+            return "False"
+        if op == "TRUE":
+            return "True"
+        if op in ("IF_U", "IF"):
+            return self.if_(node, r, bs)
+        if op == "RAYDIST":
+            return f"_raydist(rt, me, {a(0)})"
+        if op == "RUNDIST":
+            return f"_rundist(rt, me, {a(0)}, {a(1)})"
+        if op == "GAP":
+            return f"_gap(rt, me, {a(0)})"
+        if op == "TILE":
+            return f"_tile(rt, me, {a(0)})"
+        if op == "ALIGNED":
+            p, q = self.tmp(), self.tmp()
+            return f"(({p} := {a(0)})[0] * ({q} := {a(1)})[0] + {p}[1] * {q}[1] > 0.0)"
+        if op == "NEAR":
+            return f"_near(rt, {a(0)}, {a(1)})"
+        if op == "SEES":
+            return f"_sees(rt, {a(0)}, {a(1)})"
+        if op == "SEQ":
+            return "(" + ", ".join(a(k) for k in range(len(args))) + ")[-1]"
+        if op == "STORE":
+            slot = self.kind(args[0], bs)[1]
+            return f"rt.store(me, {slot}, {a(1)})"
+        if op == "FOR":
+            return f"_for({a(0)}, lambda: {a(1)})"
+        if op == "FOREACH":
+            level = len(bs)
+            body = self.expr(args[1], bs + (Type.OBJECT,))
+            return f"_foreach(rt, {a(0)}, lambda b{level}: {body})"
+        if op == "NOT":
+            return f"(not {a(0)})"
+        if op == "AND":
+            return f"_and({a(0)}, {a(1)})"
+        if op == "OR":
+            return f"_or({a(0)}, {a(1)})"
+        if op == "COIN":
+            return "rt.coin(me)"
+        if op == "CHANGE_TILE_TO":
+            return f"rt.change_tile(me, {a(0)})"
+        if op == "PLUS_FF":
+            return f"({a(0)} + {a(1)})"
+        if op == "MINUS_FF":
+            return f"({a(0)} - {a(1)})"
+        if op == "OPP_F":
+            return f"(-{a(0)})"
+        if op == "DOTPRODUCT":
+            p, q = self.tmp(), self.tmp()
+            return f"(({p} := {a(0)})[0] * ({q} := {a(1)})[0] + {p}[1] * {q}[1])"
+        if op == "UNIFORM":
+            return f"rt.uniform(me, {a(0)}, {a(1)})"
+        if op == "AMOUNT":
+            return f"_amount(rt, {a(0)})"
+        if op == "EQUIPPED":
+            if args[0].op == "self" and not args[0].args:
+                return "rt.equipped(me)"
+            return f"_equipped(rt, {a(0)})"
+        if op == "HOLDER":
+            return f"_holder(rt, {a(0)})"
+        if op == "CLOSEST_T":
+            return f"_closest_t(rt, {a(0)}, {a(1)}, {a(2)})"
+        if op == "CLOSEST":
+            level = len(bs)
+            inner = bs + (Type.OBJECT,)
+            pred = self.expr(args[1], inner)
+            pure = not self.impure(args[1], inner)
+            return f"_closest_p(rt, {a(0)}, lambda b{level}: {pred}, {a(2)}, {pure})"
+        if op == "BEAMCAST":
+            return f"_beamcast(rt, me, {a(0)})"
+        if op == "CREATE":
+            return f"rt.create({a(0)})"
+        if op == "MULT_FV":
+            s, v = self.tmp(), self.tmp()
+            return f"(({s} := {a(0)}) * ({v} := {a(1)})[0], {s} * {v}[1])"
+        if op == "X2_V":
+            v = self.tmp()
+            return f"(2.0 * ({v} := {a(0)})[0], 2.0 * {v}[1])"
+        if op == "RANDOM_DIRECTION":
+            return "rt.random_direction(me)"
+        if op == "GET_TEMPLATE":
+            return f"rt.template_of({a(0)})"
+        if op == "ALL":
+            return "0"
+        if op == "ALL_VISIBLE":
+            return "1"
+        if op == "PUTON":
+            return f"_put_on(rt, {a(0)}, {a(1)})"
+        if op == "DAMAGE":
+            return f"_damage(rt, {a(0)}, {a(1)}, {a(2)})"
+        if op == "DESTROY":
+            return f"_destroy(rt, {a(0)})"
+        if op == "DROP":
+            return "rt.drop(me)"
+        if op == "THROW":
+            return f"_throw(rt, {a(0)}, {a(1)})"
+        if op == "REWARD":
+            return f"rt.reward({a(0)})"
+        if op == "POSITION_FF":
+            return f"_position(rt, {a(0)}, {a(1)}, {a(2)})"
+        if op == "POSITION_V":
+            return f"_position_v(rt, {a(0)}, {a(1)})"
+        if op == "PAR":
+            return f"rt.rewrite_tiles({a(0)}, {a(1)})"
+        raise DslError(f"'{node.op}' ({op}) cannot be compiled")  # pragma: no cover
 
-    def e_alignment(self, node, env, ind):
-        return self.assign(ind, self.cosine(node, env, ind))
+    def if_(self, node: Node, r, bs: tuple) -> str:
+        args = node.args
+        cond = self.expr(args[0], bs)
+        action = r.op == "IF_U"
 
-    def e_ray(self, node, env, ind):
-        key, _kind = self.ray_key(node)
-        slot = ("ray", key)
-        got = env.get(slot)
-        if got is None:
-            self.need(ind, [node], env)
-            d, t = self.fresh("d"), self.fresh("t")
-            self.emit(ind, f"{d}, {t} = R[{key}]")
-            got = env[slot] = (d, t)
-        d, t = got
-        if node.op != "rundist":
-            return d
-        idx = self.tindex[node.args[1].op]
-        rr = self.ray_range(env, ind)
-        if self.free0(node):
-            return self.assign(ind, f"np.where({t} == {idx}, {d}, {rr})")
-        return self.assign(ind, f"({d} if {t} == {idx} else {rr})")
+        def branch(k):
+            if k >= len(args):
+                return "PASS" if action else "None"
+            src = self.expr(args[k], bs)
+            if action and self.kind(args[k], bs)[2] is not Type.ACTION:
+                return f"({src}, PASS)[1]"          # a statement branch yields PASS
+            return src
 
-    # --- booleans -----------------------------------------------------------
-    def e_less(self, node, env, ind):
-        a = self.value(node.args[0], env, ind)
-        b = self.value(node.args[1], env, ind)
-        return self.assign(ind, f"{a} < {b}", "b")
+        return f"({branch(1)} if {cond} else {branch(2)})"
 
-    def e_eq(self, node, env, ind):
-        a = self.value(node.args[0], env, ind)
-        b = self.value(node.args[1], env, ind)
-        return self.assign(ind, f"{a} == {b}", "b")
-
-    def e_not(self, node, env, ind):
-        return self.assign(ind, f"not {self.value(node.args[0], env, ind)}", "b")
-
-    def e_aligned(self, node, env, ind):
-        return self.assign(ind, f"{self.cosine(node, env, ind)} >= ALIGNED_COS", "b")
-
-    def e_tile(self, node, env, ind):
-        x, y = self.value(node.args[0], env, ind)
-        return self.assign(ind, f"P.tile(px + {x}, py + {y})", "b")
-
-    # --- objects ------------------------------------------------------------
-    def e_self(self, node, env, ind):
-        return self.assign(ind, "P.me", "o")
-
-    def e_none(self, node, env, ind):
-        return "None"
-
-    def e_equipped(self, node, env, ind):
-        o = self.value(node.args[0], env, ind)
-        return self.assign(ind, f"(None if {o} is None else P.equipped({o}))", "o")
-
-    def e_sensor(self, node, env, ind):
-        t = self.sig.sensors[node.op]
-        if t is Type.OBJECT:
-            return self.assign(ind, f"P.obj({node.op!r})", "o")
-        if t is Type.VECTOR:
-            return self.assign2(ind, f"P.vec({node.op!r})")
-        return self.assign(ind, f"P.val({node.op!r})", "s")
-
-    # --- vectors ------------------------------------------------------------
-    def e_lambda_var(self, node, env, ind):
-        self.emit(ind, "DX, DY = _sweep(fx, fy)")
-        return ("DX", "DY")
-
-    def e_dir(self, node, env, ind):
-        if node.args[0].op == "self":
-            return ("fx", "fy")
-        return self.assign2(ind, f"_heading(P, {self.value(node.args[0], env, ind)})")
-
-    def e_to(self, node, env, ind):
-        if node.args[0].op == "self":
-            return ("0.0", "0.0")
-        return self.assign2(ind, f"_to(P, px, py, {self.value(node.args[0], env, ind)})")
-
-    def e_from(self, node, env, ind):
-        x, y = self.value(Node("to", node.args), env, ind)
-        return self.assign(ind, f"-{x}", "x"), self.assign(ind, f"-{y}", "y")
-
-    def e_left(self, node, env, ind):
-        x, y = self.value(node.args[0], env, ind)
-        return self.assign(ind, f"-{y}", "x"), x
-
-    def e_right(self, node, env, ind):
-        x, y = self.value(node.args[0], env, ind)
-        return y, self.assign(ind, f"-{x}", "y")
-
-    def e_sub(self, node, env, ind):
-        ax, ay = self.value(node.args[0], env, ind)
-        bx, by = self.value(node.args[1], env, ind)
-        return self.assign(ind, f"{ax} - {bx}", "x"), self.assign(ind, f"{ay} - {by}", "y")
-
-    def e_maxdir(self, node, env, ind):
+    # --- maxDirection ---------------------------------------------------------------
+    def maxdir(self, node: Node, bs: tuple) -> str:
+        level = len(bs)
+        inner = bs + (Type.VECTOR,)
         body = node.args[0]
-        if not self.free0(body):  # constant over directions: the first, the facing
-            return ("fx", "fy")
-        b = self.value(body, env, ind)
-        m = self.assign(ind, f"{b}.max()", "m")
-        i = self.assign(ind, f"int(({b} >= {m} - TIE * (1.0 + abs({m}))).argmax())", "i")
-        dx, dy = self.value(Node(LAMBDA_VAR), env, ind)
-        return self.assign(ind, f"float({dx}[{i}])", "x"), self.assign(ind, f"float({dy}[{i}])", "y")
+        if not self.impure(body, inner):
+            outer = (self.batch, self.batch_name)
+            try:
+                src = self.vbody(body, inner, level)
+                return f"_maxdir_vec(rt, me, lambda b{level}: {src})"
+            except _NotVector:
+                pass
+            finally:
+                self.batch, self.batch_name = outer
+        src = self.expr(body, inner)
+        return f"_maxdir_loop(rt, me, lambda b{level}: {src})"
 
-    # --- rays ---------------------------------------------------------------
-    def request(self, ind: int, ray_nodes: list[Node], env: dict, predicted: dict | None = None):
-        """Emit one round of rays: `ray_nodes` for sure (directions computable
-        now), plus, when `predicted` maps leaf ids to ray lists, the rays of
-        the leaf this policy reached last frame. Marks the sure ones available."""
-        parts = []
-        for rn in ray_nodes:
-            key, kind = self.ray_key(rn)
-            if ("req", key) in env:
-                continue
-            ux, uy = self.unit(rn.args[0], env, ind)
-            parts.append(f"({key}, {kind}, {ux}, {uy})")
-            env[("req", key)] = True
-        guesses = {leaf: [r for r in rays if ("req", self.ray_key(r)[0]) not in env]
-                   for leaf, rays in (predicted or {}).items()}
-        guesses = {leaf: rays for leaf, rays in guesses.items() if rays}
-        if not guesses:
-            if parts:
-                self.emit(ind, f"R.update(ROUND([{', '.join(parts)}]))")
-            return
-        self.emit(ind, f"Q = [{', '.join(parts)}]")
-        word = "if"
-        for leaf, rays in guesses.items():
-            self.emit(ind, f"{word} LAST[0] == {leaf}:")
-            scratch = dict(env)  # values computed here are not known outside
-            for rn in rays:
-                key, kind = self.ray_key(rn)
-                ux, uy = self.unit(rn.args[0], scratch, ind + 1)
-                self.emit(ind + 1, f"Q.append(({key}, {kind}, {ux}, {uy}))")
-            word = "elif"
-        self.emit(ind, "if Q:")
-        self.emit(ind + 1, "R.update(ROUND(Q))")
+    def vbody(self, body: Node, bs: tuple, level: int) -> str:
+        """The array form of a maxDirection body: the arguments of its
+        independent rays first, then one rt.sweep for all of them, then the
+        expression."""
+        self.batch = []
+        self.batch_name = self.tmp().replace("_t", "_rr")
+        src = self.expr(body, bs, level)
+        if not self.batch:
+            return src
+        parts = [f"({name} := {arg})" for name, arg, _k, _t in self.batch]
+        reqs = ", ".join(f"({k}, {name}, {t})" for name, _a, k, t in self.batch)
+        return "(" + ", ".join(parts) + f", ({self.batch_name} := _rays_v(rt, me, {reqs})), {src})[-1]"
 
-    def need(self, ind: int, ray_nodes: list[Node], env: dict):
-        """Emit one round for those of `ray_nodes` not already answered: rays
-        that were only guessed are checked at run time."""
-        todo = [rn for rn in ray_nodes if ("req", self.ray_key(rn)[0]) not in env]
-        if not todo:
-            return
-        self.emit(ind, "M = []")
-        for rn in todo:
-            key, kind = self.ray_key(rn)
-            self.emit(ind, f"if {key} not in R:")
-            scratch = dict(env)
-            ux, uy = self.unit(rn.args[0], scratch, ind + 1)
-            self.emit(ind + 1, f"M.append(({key}, {kind}, {ux}, {uy}))")
-            env[("req", key)] = True
-        self.emit(ind, "if M:")
-        self.emit(ind + 1, "R.update(ROUND(M))")
-
-    def leaf_paths(self, node: Node, path: list[Node], out: dict):
-        """Leaf id -> the sweeps (rays over all directions, needing no other
-        ray) that reaching that leaf evaluates: its guards' and its own."""
-        if node.op == "if":
-            here = path + [node.args[0]]
-            self.leaf_paths(node.args[1], here, out)
-            self.leaf_paths(node.args[2], here, out)
-            return
-        self.leaves += 1
-        node_id = self.leaves
-        sweeps = []
-        for part in path + [node]:
-            sweeps += [r for r in self.first_round_rays(part) if self.free0(r)]
-        out[id(node), node_id] = sweeps
-
-    # --- actions ------------------------------------------------------------
-    def action(self, node: Node, env: dict, ind: int, first: bool = True):
-        """Emit the decision tree and decide which rays go in which round.
-
-        Guards that need no rays are decided first. At the first guard that
-        needs rays, one round asks for that guard's rays, for every
-        single-direction ray anywhere below it (a few extra rays cost less than
-        another round) and for the sweeps over all directions along the path
-        this policy took last frame (choices repeat from frame to frame); a
-        sweep on another path waits until it is reached. So most frames cast
-        one batch, and no sweep is cast that is not used."""
-        if ind > MAX_NESTING:
-            raise DslError(f"the program nests 'if' more than {MAX_NESTING} levels deep")
-        if node.op == "if":
-            guard = node.args[0]
-            if self.depth(guard) > 0:
-                if first:
-                    scalars = [r for r in self.first_round_rays(node) if not self.free0(r)]
-                    self.request(ind, self.first_round_rays(guard) + scalars, env,
-                                 self.predictions.get(id(node)))
-                    first = False
-                else:
-                    self.need(ind, self.first_round_rays(guard), env)
-            g = self.value(guard, env, ind)
-            self.emit(ind, f"if {g}:")
-            self.action(node.args[1], dict(env), ind + 1, first)
-            self.emit(ind, "else:")
-            self.action(node.args[2], dict(env), ind + 1, first)
-            return
-        rays = self.first_round_rays(node)
-        if first:
-            self.request(ind, rays, env)
-        else:
-            self.need(ind, rays, env)
-        if id(node) in self.leaf_ids:
-            self.emit(ind, f"LAST[0] = {self.leaf_ids[id(node)]}")
-        if node.op == "go":
-            ux, uy = self.unit(node.args[0], env, ind)
-            self.emit(ind, f"return ({ux}, {uy}, True, False)")
-        elif node.op == "goto":
-            o = self.value(node.args[0], env, ind)
-            self.emit(ind, f"return _goto(P, px, py, fx, fy, {o})")
-        elif node.op == "use":
-            self.emit(ind, "return (fx, fy, True, True)")
-        else:
-            raise DslError(f"cannot compile '{to_text(node)}' as an action")
-
-    def program(self, node: Node):
-        """Plan the leaf predictions, then emit the body."""
-        self.predictions: dict[int, dict[int, list[Node]]] = {}
-        self.leaf_ids: dict[int, int] = {}
-
-        def plan(n: Node, first: bool):
-            if n.op != "if":
-                return
-            if first and self.depth(n.args[0]) > 0:
-                paths: dict = {}
-                self.leaf_paths(n, [], paths)
-                pred = {}
-                for (nid, leaf), sweeps in paths.items():
-                    self.leaf_ids[nid] = leaf
-                    pred[leaf] = sweeps
-                if any(pred.values()):
-                    self.predictions[id(n)] = pred
-                else:
-                    for nid, _leaf in paths:
-                        del self.leaf_ids[nid]
-                return
-            plan(n.args[1], first)
-            plan(n.args[2], first)
-
-        plan(node, True)
-        self.action(node, {}, 1)
+    def vexpr(self, node: Node, bs: tuple, level: int) -> str:
+        """Array form of a node that depends on binder `level`."""
+        kind, data, t = self.kind(node, bs)
+        if kind == "var":
+            return f"b{data}"
+        if kind != "rule" or data.op not in _VEC_OPS:
+            raise _NotVector
+        op = data.op
+        if op in _RAY_KIND:
+            arg = node.args[0]
+            nested = any(n.args and n.op in _RAY_NAMES and self.depends(n, level)
+                         for n in arg.walk())
+            argsrc = self.expr(arg, bs, level)
+            tmpl = self.expr(node.args[1], bs, level) if op == "RUNDIST" else "None"
+            if nested:      # a ray of a ray: its own call, after the batch
+                return f"_rays_v(rt, me, ({_RAY_KIND[op]}, {argsrc}, {tmpl}))[0]"
+            name = self.tmp()
+            self.batch.append((name, argsrc, _RAY_KIND[op], tmpl))
+            return f"{self.batch_name}[{len(self.batch) - 1}]"
+        return self.rule(node, data, bs, level)
 
 
-def compile_node(node: Node, sig: Signature, *, checked: bool = False) -> CompiledPolicy:
-    """Compile a program tree (type-checked here unless `checked`)."""
-    ops = {n.op for n in node.walk()}
-    if not checked:
-        typecheck(node, sig)     # rejects holes too
-    elif HOLE in ops:
-        raise DslError("a sketch with a HOLE cannot run; fill the hole first")
-    gen = _Codegen(sig)
-    staged = not ops.isdisjoint(RAY_RULES)
-    gen.program(node)
-    head = ["def _policy(P):", "    px, py = P.pos", "    fx, fy = P.facing"]
-    if staged:
-        head.append("    R = {}")
-    source = "\n".join(head + gen.lines) + "\n"
-    scope = dict(_GLOBALS)
-    scope["LAST"] = [0]  # the leaf reached last frame, a hint for ray batching
-    name = f"<policy {to_text(node)[:60]}>"
-    exec(compile(source.replace("ROUND(", "P.cast("), name, "exec"), scope)
-    direct = scope["_policy"]
-    rounds = None
-    if staged:
-        exec(compile(source.replace("ROUND(", "(yield "), name, "exec"), scope)
-        rounds = scope["_policy"]
-    return CompiledPolicy(node, direct, rounds, source)
+def _compile_source(node: Node, res, env: Env) -> tuple[str, dict]:
+    gen = _Gen(res)
+    body = gen.expr(node, env.binders)
+    lines = ["def _program(rt, me, binders=()):"]
+    if env.binders:
+        names = ", ".join(f"b{k}" for k in range(len(env.binders)))
+        lines.append(f"    {names}, = binders")
+    lines.append(f"    return {body}")
+    return "\n".join(lines) + "\n", gen.consts
 
 
-def compile_program(program: str | Node, sig: Signature, origin: str = "program") -> CompiledPolicy:
-    """Parse (if text), type-check and compile a program."""
-    if isinstance(program, str):
-        node = parse(program, origin=origin)
-        typecheck(node, sig, source=program, origin=origin)
-    else:
-        node = program
-        typecheck(node, sig, origin=origin)
-    return compile_node(node, sig, checked=True)
+_CACHE: dict = {}
+_CACHE_SIZE = 4096
 
 
-assert set(BY_NAME) - {"go", "goto", "use", "if"} <= set(_Codegen(Signature()).emitters), \
-    "every grammar row needs an emitter"
+def compile_expr(node: Node, env: Env, *, expected: Type | None = None,
+                 origin: str = "program", source: str | None = None):
+    """Type-check `node` in `env` and compile it to
+    `fn(rt, me, binders=()) -> value` (`binders` holds the values of the
+    root binders `env.binders`, e.g. `(other,)` for an onCollision handler).
+    Raises DslError if the program is ill-typed or has a hole.
+    `fn.source` is the generated Python text, `fn.type` the program's type.
+    Compiled functions are pure code and cached by (tree, env, expected)."""
+    key = (node, env.key, expected)
+    fn = _CACHE.get(key)
+    if fn is not None:
+        return fn
+    root_type, res = analyse(node, env, expected, source=source, origin=origin)
+    if any(n.op == "HOLE" for n in node.walk()):
+        line, col = node.pos if node.pos else (None, None)
+        raise DslError("a program with a hole cannot be compiled; fill the hole first",
+                       source=source, line=line, col=col, origin=origin)
+    text, consts = _compile_source(node, res, env)
+    namespace = dict(_HELPERS)
+    namespace.update(consts)
+    try:
+        code = compile(text, f"<dsl: {to_text(node)[:60]}>", "exec")
+    except (SyntaxError, RecursionError, MemoryError) as exc:   # pathological depth
+        raise DslError(f"program too deep to compile ({type(exc).__name__})",
+                       origin=origin) from None
+    exec(code, namespace)
+    fn = namespace["_program"]
+    fn.source = text
+    fn.type = root_type
+    fn.node = node
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.clear()
+    _CACHE[key] = fn
+    return fn

@@ -1,30 +1,43 @@
-"""Programs as trees: S-expression parsing, canonical printing, size."""
+"""Programs as trees: S-expression parsing (with the original's sugar
+desugared, so `size` counts what the original counts), canonical printing,
+size."""
 from __future__ import annotations
 
+import math
 import re
 
 from dsl.errors import DslError
-from dsl.grammar import BY_NAME, HOLE
+from dsl.grammar import HOLE, KEYWORDS
 from dsl.types import Type, parse_type
 
 
 class Node:
     """One expression: an operator name and its argument expressions.
 
-    Leaves are terminals (`use`, `self`, `2.5`, `#0`), sensor names and
-    template names. A hole is `Node("HOLE", hole=Type.VECTOR)`. Equality and
-    hashing are structural; `pos` (line, column in the parsed text) is not part
-    of either.
+    Leaves are terminals (`use`, `self`, `constant`, `#0`), numeric literals
+    (op = their canonical text, `value` = the float), tile codes (op = '"E"',
+    `value` = "E"), sensor/let names and template names. A hole is
+    `Node("HOLE", hole=Type.VECTOR)`. Equality and hashing are structural;
+    `pos` (line, column in the parsed text) and `sugar` (which surface form
+    produced the node, for messages) are not part of either.
     """
 
-    __slots__ = ("op", "args", "hole", "size", "pos", "_hash")
+    __slots__ = ("op", "args", "hole", "size", "pos", "value", "sugar", "_hash")
 
     def __init__(self, op: str, args: tuple["Node", ...] = (), *,
-                 hole: Type | None = None, pos: tuple[int, int] | None = None):
+                 hole: Type | None = None, pos: tuple[int, int] | None = None,
+                 value=None, sugar: str | None = None):
         self.op = op
         self.args = args
         self.hole = hole
-        self.size = 1 + sum(a.size for a in args)
+        self.value = value
+        self.sugar = sugar
+        n = 1
+        for a in args:
+            n += a.size
+        if op == "=" and args:       # the assigned name is no node (STORE slot)
+            n -= 1
+        self.size = n
         self.pos = pos
         self._hash = hash((op, args, hole))
 
@@ -52,13 +65,41 @@ class Node:
             yield node
             stack.extend(reversed(node.args))
 
+    @property
+    def is_number(self) -> bool:
+        return isinstance(self.value, float)
+
+    @property
+    def is_tile_code(self) -> bool:
+        return isinstance(self.value, str)
+
 
 def hole(t: Type) -> Node:
     return Node(HOLE, hole=t)
 
 
+def number(x: float, pos=None) -> Node:
+    """A numeric literal node."""
+    x = float(x)
+    return Node(number_text(x), pos=pos, value=x)
+
+
+def tile_code(code: str, pos=None) -> Node:
+    return Node(f'"{code}"', pos=pos, value=code)
+
+
+def number_text(x: float) -> str:
+    """Canonical text of a literal: integers without a fraction, else the
+    shortest repr (`3`, `-13.8`, `0.001`)."""
+    if math.isfinite(x) and x == int(x) and abs(x) < 1e15:
+        return str(int(x)) if x != 0 or math.copysign(1, x) > 0 else "-0"
+    return repr(x)
+
+
 def size(node: Node) -> int:
-    """The paper's expression size: the number of nodes."""
+    """The original's expression length: the number of nodes after
+    desugaring (`(left)` is 3, `(!= a b)` is 2 + a + b, `(Cat x)` is 3 + x;
+    the name `=` assigns does not count)."""
     return node.size
 
 
@@ -69,7 +110,7 @@ def _atom_text(node: Node) -> str:
 
 
 def to_text(node: Node) -> str:
-    """Canonical one-line text: `(op arg ...)`, single spaces."""
+    """Canonical one-line text: `(op arg ...)`, single spaces, desugared."""
     if not node.args:
         return _atom_text(node)
     return "(" + " ".join([node.op] + [to_text(a) for a in node.args]) + ")"
@@ -88,7 +129,10 @@ def pretty(node: Node, width: int = 72, indent: int = 0) -> str:
     return "(" + node.op + " " + pad.join(parts) + ")"
 
 
-_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s()]+")
+_TOKEN = re.compile(r'\s+|;[^\n]*|\(|\)|"[^"\n]*"?|[^\s()";]+')
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+_SELF_SUGAR = {"dir", "left", "right", "equipped"}
+MAX_DEPTH = 60          # deeper programs are refused (the generated code nests parentheses)
 
 
 def _tokens(text: str):
@@ -109,25 +153,83 @@ def _tokens(text: str):
     yield None, line, col
 
 
+def _dir_self(pos) -> Node:
+    return Node("dir", (Node("self", pos=pos),), pos=pos, sugar="dir")
+
+
+def _nest(op: str, args: list[Node], pos) -> Node:
+    """(op a b c ...) -> (op a (op b c ...)) for and/or."""
+    node = args[-1]
+    for a in reversed(args[:-1]):
+        node = Node(op, (a, node), pos=pos)
+    return node
+
+
 def parse(text: str, origin: str = "program") -> Node:
-    """Parse one S-expression. Whitespace, newlines and `;` comments are free.
+    """Parse one expression, desugaring as the original's loader does.
+    Whitespace, newlines and `;` comments are free; `(name)` is `name`.
 
     Raises DslError naming line and column.
     """
     toks = list(_tokens(text))
     i = 0
+    depth = 0
 
     def fail(msg: str, line: int, col: int):
         raise DslError(msg, source=text, line=line, col=col, origin=origin)
 
     def atom(tok: str, line: int, col: int) -> Node:
+        pos = (line, col)
         if tok == HOLE or tok.startswith(HOLE + ":"):
             _, _, tname = tok.partition(":")
             t = parse_type(tname) if tname else None
             if t is None:
                 fail(f"a hole needs a type, as in {HOLE}:vector (got '{tok}')", line, col)
-            return Node(HOLE, hole=t, pos=(line, col))
-        return Node(tok, pos=(line, col))
+            return Node(HOLE, hole=t, pos=pos)
+        if tok.startswith('"'):
+            if len(tok) < 2 or not tok.endswith('"'):
+                fail("unclosed string (expected a closing '\"')", line, col)
+            body = tok[1:-1]
+            if len(body) != 1:
+                fail(f"a tile code is one character in quotes, as in \"E\" (got {tok})", line, col)
+            return tile_code(body, pos)
+        if _NUMBER.match(tok):
+            return number(float(tok), pos)
+        if tok in _SELF_SUGAR:
+            return form(tok, [], pos)
+        return Node(tok, pos=pos)
+
+    def form(head: str, args: list[Node], pos) -> Node:
+        """Build (head args...), desugaring."""
+        n = len(args)
+        if head in _SELF_SUGAR and n == 0:
+            if head == "dir":
+                return _dir_self(pos)
+            if head == "equipped":
+                return Node("equipped", (Node("self", pos=pos),), pos=pos, sugar="equipped")
+            return Node(head, (_dir_self(pos),), pos=pos, sugar=head)
+        if head == "!=" and n == 2:
+            return Node("not", (Node("==", tuple(args), pos=pos),), pos=pos, sugar="!=")
+        if head in ("-=", "+=") and n == 2:
+            name = args[0]
+            if name.args or name.value is not None or name.op == HOLE:
+                fail(f"the first argument of '{head}' must be a variable name", *(name.pos or pos))
+            op = head[0]
+            value = Node(op, (Node(name.op, pos=name.pos), args[1]), pos=pos)
+            return Node("=", (name, value), pos=pos, sugar=head)
+        if head in ("and", "or") and n >= 1:
+            return args[0] if n == 1 else _nest(head, args, pos)
+        if head == "seq" and n == 1:
+            return args[0]
+        if head == "if" and n >= 4:
+            return Node("if", (args[0], args[1], form("if", args[2:], args[2].pos or pos)), pos=pos)
+        if (n == 1 and head not in KEYWORDS and not head.startswith("#")
+                and head != HOLE and not _NUMBER.match(head)):
+            # (Cat x): a template predicate; the checker verifies the name
+            t = Node(head, pos=pos)
+            return Node("==", (t, Node("getTemplate", tuple(args), pos=pos)), pos=pos,
+                        sugar="template")
+        return Node(head, tuple(args), pos=pos)
 
     def expr() -> Node:
         nonlocal i
@@ -139,11 +241,17 @@ def parse(text: str, origin: str = "program") -> Node:
             fail("unexpected ')'", line, col)
         if tok != "(":
             return atom(tok, line, col)
+        nonlocal depth
+        depth += 1
+        if depth > MAX_DEPTH:
+            fail(f"the program nests more than {MAX_DEPTH} levels deep", line, col)
         head, hline, hcol = toks[i]
         if head is None:
             fail("unclosed '(' (expected an operator)", line, col)
         if head in "()":
             fail(f"expected an operator name after '(', got '{head}'", hline, hcol)
+        if head.startswith('"') or _NUMBER.match(head) or head == HOLE or head.startswith(HOLE + ":"):
+            fail(f"'{head}' cannot be an operator", hline, hcol)
         i += 1
         args = []
         while True:
@@ -154,12 +262,12 @@ def parse(text: str, origin: str = "program") -> Node:
                 i += 1
                 break
             args.append(expr())
+        depth -= 1
         if not args:
-            rule = BY_NAME.get(head)
-            if rule is not None and rule.args:
-                fail(rule.arity_error(0), line, col)
-            fail(f"'({head})' has no arguments; write '{head}' alone", line, col)
-        return Node(head, tuple(args), pos=(line, col))
+            if head in _SELF_SUGAR:
+                return form(head, [], (line, col))
+            return Node(head, pos=(line, col))
+        return form(head, args, (line, col))
 
     if toks[0][0] is None:
         fail("empty program", 1, 1)

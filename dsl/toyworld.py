@@ -1,10 +1,11 @@
-"""A small pure-numpy world of circles and boxes that implements Perception.
+"""A toy `Runtime` for tests and examples: discs in a walled arena (optional
+solid tiles and a surface tile layer), everything in numpy, no physics.
 
-For tests and benchmarks of the language without a physics engine. Circles
-are objects (characters, items) with a handle, a facing and a template;
-axis-aligned boxes are static walls. Rays follow the engine's rules: a ray
-does not hit the body it starts inside, and one that hits nothing reports the
-ray range.
+It implements `dsl.runtime.Runtime` with simple exact geometry (disc sweeps
+against the arena bounds shrunk by the radius, against solid cells inflated
+by the radius, and against discs), so tests can compute expected values by
+hand. It is not the engine: no movement, no frame loop (see
+`beyond_grid`). Destroys are queued until `end_frame()`.
 """
 from __future__ import annotations
 
@@ -13,137 +14,311 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dsl.perception import GAP, RayRequest
+from dsl.runtime import NONE
+
+MAXT = 1e6
+HEARING = 0.75
+NEAR = 0.01
 
 
 @dataclass
-class Circle:
+class ToyTemplate:
+    name: str
+    radius: float = 0.25
+    speed: float = 1.0
+    hp: float = 1.0
+    blocks_vision: bool = False
+    vision_cos: float = -1.0
+
+
+@dataclass
+class ToyObject:
+    template: int
     x: float
     y: float
-    r: float
-    facing: tuple[float, float] = (1.0, 0.0)
-    template: int = -1            # index into the game's template list, -1: none
-    holds: int | None = None      # handle of the equipped object
-    solid: bool = True            # rays pass through a circle that is not solid
+    hx: float = 1.0
+    hy: float = 0.0
+    hp: float = 1.0
+    holder: int = NONE
+    equipped: int = NONE
+    storage: dict = field(default_factory=dict)
 
 
-@dataclass
-class ToyWorld:
-    circles: dict[int, Circle] = field(default_factory=dict)
-    boxes: list[tuple[float, float, float, float]] = field(default_factory=list)  # xmin ymin xmax ymax
-    tiles: set[tuple[int, int]] = field(default_factory=set)  # set tiles, 1 m cells
-    ray_range: float = 30.0
+class ToyRuntime:
+    """Discs in a W x H arena centred on the origin.
 
-    def _arrays(self):
-        handles = list(self.circles)
-        cs = np.array([[c.x, c.y, c.r] for c in self.circles.values()]).reshape(-1, 3)
-        tm = np.array([c.template for c in self.circles.values()], dtype=int)
-        bx = np.array(self.boxes, dtype=float).reshape(-1, 4)
-        return handles, cs, tm, bx
+    `templates`: ToyTemplate rows by index. `surface`: optional (H, W) array
+    of one-character tile codes (row i covers y in [i - H/2, i + 1 - H/2]);
+    `solid`: optional (H, W) bool array of wall cells."""
 
-    def cast_rays(self, ox, oy, dx, dy, exclude: int | None = None):
-        """Distances and template indices of the first hits of rays from
-        (ox, oy) along unit (dx, dy) (arrays of equal length)."""
-        ox, oy, dx, dy = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (ox, oy, dx, dy))
-        n = max(len(ox), len(dx))
-        ox, oy, dx, dy = (np.broadcast_to(a, (n,)) for a in (ox, oy, dx, dy))
-        handles, cs, tm, bx = self._arrays()
-        best = np.full(n, self.ray_range)
-        tmpl = np.full(n, -1)
-        if len(cs):
-            keep = np.array([h != exclude and c.solid for h, c in self.circles.items()])
-            cx, cy, r = cs[:, 0][None], cs[:, 1][None], cs[:, 2][None]
-            rx, ry = ox[:, None] - cx, oy[:, None] - cy
-            b = rx * dx[:, None] + ry * dy[:, None]
-            c = rx * rx + ry * ry - r * r
-            disc = b * b - c
-            t = -b - np.sqrt(np.maximum(disc, 0.0))
-            hit = (disc >= 0) & (c > 0) & (t >= 0) & keep[None]
-            t = np.where(hit, t, np.inf)
-            j = t.argmin(axis=1)
-            tj = t[np.arange(n), j]
-            closer = tj < best
-            best = np.where(closer, tj, best)
-            tmpl = np.where(closer, tm[j], tmpl)
-        if len(bx):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv_x = 1.0 / dx[:, None]
-                inv_y = 1.0 / dy[:, None]
-                t1 = (bx[None, :, 0] - ox[:, None]) * inv_x
-                t2 = (bx[None, :, 2] - ox[:, None]) * inv_x
-                t3 = (bx[None, :, 1] - oy[:, None]) * inv_y
-                t4 = (bx[None, :, 3] - oy[:, None]) * inv_y
-            tx_lo = np.where(np.isnan(t1), -np.inf, np.minimum(t1, t2))
-            tx_hi = np.where(np.isnan(t1), np.inf, np.maximum(t1, t2))
-            ty_lo = np.where(np.isnan(t3), -np.inf, np.minimum(t3, t4))
-            ty_hi = np.where(np.isnan(t3), np.inf, np.maximum(t3, t4))
-            # a ray parallel to a slab and outside it misses
-            outside_x = (dx[:, None] == 0) & ((ox[:, None] < bx[None, :, 0]) | (ox[:, None] > bx[None, :, 2]))
-            outside_y = (dy[:, None] == 0) & ((oy[:, None] < bx[None, :, 1]) | (oy[:, None] > bx[None, :, 3]))
-            t_in = np.maximum(tx_lo, ty_lo)
-            t_out = np.minimum(tx_hi, ty_hi)
-            hit = (t_in <= t_out) & (t_in > 0) & ~outside_x & ~outside_y
-            t = np.where(hit, t_in, np.inf).min(axis=1)
-            closer = t < best
-            best = np.where(closer, t, best)
-            tmpl = np.where(closer, -1, tmpl)
-        return best, tmpl
+    def __init__(self, width: float, height: float, templates, *, surface=None,
+                 solid=None, seed: int = 0):
+        self.width = float(width)
+        self.height = float(height)
+        self.templates = list(templates)
+        self.surface_grid = None if surface is None else np.array(surface, dtype="<U1")
+        self.solid = None if solid is None else np.array(solid, dtype=bool)
+        self.objs: list[ToyObject | None] = []
+        self.score = 0.0
+        self.events: list = []
+        self.pending_destroy: list[int] = []
+        self.rng = np.random.default_rng(seed)
+        self.sweeps = 0          # rt.sweep calls (tests count them)
+        self.rays = 0            # directions swept
 
+    # --- building -----------------------------------------------------------------
+    def add(self, template: int | str, x: float, y: float, heading: float | tuple = 0.0,
+            **fields) -> int:
+        """Add an object; heading is an angle (radians) or a unit vector."""
+        if isinstance(template, str):
+            template = [t.name for t in self.templates].index(template)
+        if isinstance(heading, tuple):
+            hx, hy = heading
+        else:
+            hx, hy = math.cos(heading), math.sin(heading)
+        o = ToyObject(template, float(x), float(y), hx, hy, hp=self.templates[template].hp, **fields)
+        self.objs.append(o)
+        return len(self.objs) - 1
 
-class ToyPerception:
-    """What the circle `me` of a ToyWorld perceives; sensors are given as a
-    dict of values (object sensors hold handles or None)."""
+    def end_frame(self):
+        for o in self.pending_destroy:
+            if 0 <= o < len(self.objs) and self.objs[o] is not None:
+                held = self.objs[o].equipped
+                if held >= 0 and self.objs[held] is not None:
+                    self.objs[held].holder = NONE
+                self.objs[o] = None
+                for other in self.objs:
+                    if other is not None:
+                        if other.equipped == o:
+                            other.equipped = NONE
+                        if other.holder == o:
+                            other.holder = NONE
+        self.pending_destroy = []
 
-    def __init__(self, world: ToyWorld, me: int, sensors: dict | None = None):
-        self.world = world
-        self.me = me
-        c = world.circles[me]
-        self.pos = (c.x, c.y)
-        self.facing = c.facing
-        self.radius = c.r
-        self.ray_range = world.ray_range
-        self.sensors = sensors or {}
-        self.rays_cast = 0
-        self.cast_calls = 0
+    # --- objects --------------------------------------------------------------------
+    def objects(self):
+        return [i for i, o in enumerate(self.objs) if o is not None]
 
-    def obj(self, name):
-        return self.sensors[name]
+    def objects_of(self, template: int) -> list[int]:
+        return [i for i, o in enumerate(self.objs) if o is not None and o.template == template]
 
-    def val(self, name):
-        return self.sensors[name]
+    def template_of(self, o: int) -> int:
+        return -1 if o < 0 else self.objs[o].template
 
-    def vec(self, name):
-        return self.sensors[name]
+    def pos(self, o: int):
+        b = self.objs[o]
+        return (b.x, b.y)
 
-    def where(self, h):
-        c = self.world.circles[h]
-        return (c.x, c.y)
+    def heading(self, o: int):
+        b = self.objs[o]
+        return (b.hx, b.hy)
 
-    def heading(self, h):
-        return self.world.circles[h].facing
+    def radius(self, o: int) -> float:
+        return self.templates[self.objs[o].template].radius
 
-    def equipped(self, h):
-        return self.world.circles[h].holds
+    def speed(self, o: int) -> float:
+        return self.templates[self.objs[o].template].speed
 
-    def tile(self, x, y):
-        return (math.floor(x), math.floor(y)) in self.world.tiles
+    def equipped(self, o: int) -> int:
+        return self.objs[o].equipped
 
-    def cast(self, requests: list[RayRequest]):
-        self.cast_calls += 1
-        out = {}
-        px, py = self.pos
-        for key, kind, ux, uy in requests:
-            scalar = np.ndim(ux) == 0
-            ux, uy = np.atleast_1d(ux), np.atleast_1d(uy)
-            if kind == GAP:
-                off = 0.99 * self.radius
-                ox = np.concatenate([np.full(len(ux), px), px - uy * off, px + uy * off])
-                oy = np.concatenate([np.full(len(ux), py), py + ux * off, py - ux * off])
-                d, t = self.world.cast_rays(ox, oy, np.tile(ux, 3), np.tile(uy, 3), exclude=self.me)
-                d = d.reshape(3, -1).min(axis=0)
-                t = t.reshape(3, -1)[0]
-            else:
-                d, t = self.world.cast_rays(px, py, ux, uy, exclude=self.me)
-            self.rays_cast += len(d) * (3 if kind == GAP else 1)
-            out[key] = (float(d[0]), int(t[0])) if scalar else (d, t)
-        return out
+    def holder(self, o: int) -> int:
+        return self.objs[o].holder
+
+    def body_gap(self, a: int, b: int) -> float:
+        pa, pb = self.objs[a], self.objs[b]
+        return math.sqrt((pa.x - pb.x) ** 2 + (pa.y - pb.y) ** 2) - self.radius(a) - self.radius(b)
+
+    # --- storage ----------------------------------------------------------------------
+    def load(self, o: int, slot: int):
+        return self.objs[o].storage[slot]
+
+    def store(self, o: int, slot: int, value) -> None:
+        self.objs[o].storage[slot] = value
+
+    # --- rays ---------------------------------------------------------------------------
+    def _disc_hit(self, px, py, r, ux, uy, q: int):
+        """First t >= 0 at which a disc of radius r at p moving along u
+        touches object q's disc; inf if never; 0 if already overlapping."""
+        b = self.objs[q]
+        R = r + self.radius(q)
+        dx, dy = px - b.x, py - b.y
+        c = dx * dx + dy * dy - R * R
+        if c <= 0.0:
+            return np.zeros_like(ux)
+        bb = dx * ux + dy * uy
+        disc = bb * bb - c
+        with np.errstate(invalid="ignore"):
+            t = -bb - np.sqrt(np.where(disc >= 0, disc, 0.0))
+        return np.where((disc >= 0) & (t >= 0), t, np.inf)
+
+    def _walls(self, px, py, r, ux, uy):
+        hw, hh = self.width / 2 - r, self.height / 2 - r
+        if not (-hw <= px <= hw and -hh <= py <= hh):
+            return np.zeros_like(ux)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tx = np.where(ux > 0, (hw - px) / ux, np.where(ux < 0, (-hw - px) / ux, np.inf))
+            ty = np.where(uy > 0, (hh - py) / uy, np.where(uy < 0, (-hh - py) / uy, np.inf))
+        t = np.minimum(tx, ty)
+        t = np.where(np.isfinite(t), t, MAXT)
+        if self.solid is not None:
+            H, W = self.solid.shape
+            for i, j in zip(*np.nonzero(self.solid)):
+                x0, y0 = j - W / 2 - r, i - H / 2 - r
+                x1, y1 = x0 + 1 + 2 * r, y0 + 1 + 2 * r
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    ax = (x0 - px) / ux
+                    bx = (x1 - px) / ux
+                    ay = (y0 - py) / uy
+                    by = (y1 - py) / uy
+                    lox = np.where(ux == 0, np.where((x0 <= px) & (px <= x1), -np.inf, np.inf),
+                                   np.minimum(ax, bx))
+                    hix = np.where(ux == 0, np.where((x0 <= px) & (px <= x1), np.inf, -np.inf),
+                                   np.maximum(ax, bx))
+                    loy = np.where(uy == 0, np.where((y0 <= py) & (py <= y1), -np.inf, np.inf),
+                                   np.minimum(ay, by))
+                    hiy = np.where(uy == 0, np.where((y0 <= py) & (py <= y1), np.inf, -np.inf),
+                                   np.maximum(ay, by))
+                entry = np.maximum(lox, loy)
+                exit_ = np.minimum(hix, hiy)
+                hit = (entry <= exit_) & (exit_ > 0.1)
+                t = np.where(hit, np.minimum(t, np.maximum(entry, 0.0)), t)
+        return t
+
+    def sweep(self, o: int, ux, uy, target: int = NONE, target_template: int = -1):
+        scalar = np.ndim(ux) == 0 and np.ndim(uy) == 0
+        ux = np.atleast_1d(np.asarray(ux, dtype=float))
+        uy = np.atleast_1d(np.asarray(uy, dtype=float))
+        ux, uy = np.broadcast_arrays(ux, uy)
+        self.sweeps += 1
+        self.rays += ux.size
+        px, py = self.pos(o)
+        r = self.radius(o)
+        t = self._walls(px, py, r, ux, uy)
+        for q in self.objects():
+            if q == o:
+                continue
+            tq = self.templates[self.objs[q].template]
+            if tq.blocks_vision or q == target or self.objs[q].template == target_template:
+                t = np.minimum(t, self._disc_hit(px, py, r, ux, uy, q))
+        return float(t[0]) if scalar else t
+
+    def beamcast(self, o: int, ux: float, uy: float) -> int:
+        px, py = self.pos(o)
+        r = self.radius(o)
+        best, bt = NONE, np.inf
+        u = (np.array([ux], dtype=float), np.array([uy], dtype=float))
+        for q in self.objects():
+            if q == o or q == self.objs[o].equipped:
+                continue
+            t = float(self._disc_hit(px, py, r, u[0], u[1], q)[0])
+            if t < bt:
+                best, bt = q, t
+        return best
+
+    def _line(self, a: int, b: int) -> bool:
+        pa, pb = self.objs[a], self.objs[b]
+        vx, vy = pb.x - pa.x, pb.y - pa.y
+        n = math.sqrt(vx * vx + vy * vy)
+        if n == 0.0:
+            return False
+        ux, uy = vx / n, vy / n
+        if pa.hx * ux + pa.hy * uy < self.templates[pa.template].vision_cos:
+            return False
+        u = (np.array([ux]), np.array([uy]))
+        tb = float(self._disc_hit(pa.x, pa.y, self.radius(a), u[0], u[1], b)[0])
+        other = float(self.sweep(a, ux, uy))
+        return math.isfinite(tb) and tb <= other
+
+    def sees(self, a: int, b: int) -> bool:
+        if a == b:
+            return True
+        if self.body_gap(a, b) <= NEAR:
+            return True
+        pa, pb = self.objs[a], self.objs[b]
+        if (pa.x - pb.x) ** 2 + (pa.y - pb.y) ** 2 <= HEARING * HEARING:
+            return True
+        return self._line(a, b)
+
+    def line_of_sight(self, a: int, b: int) -> bool:
+        return self._line(a, b)
+
+    # --- tiles ------------------------------------------------------------------------------
+    def _cell(self, x: float, y: float):
+        if self.surface_grid is None:
+            return None
+        H, W = self.surface_grid.shape
+        j = math.floor(x + W / 2)
+        i = math.floor(y + H / 2)
+        if 0 <= i < H and 0 <= j < W:
+            return i, j
+        return None
+
+    def surface(self, x: float, y: float) -> str:
+        c = self._cell(x, y)
+        return "" if c is None else str(self.surface_grid[c])
+
+    def change_tile(self, o: int, code: str) -> bool:
+        c = self._cell(*self.pos(o))
+        if c is None:
+            return False
+        old = self.surface_grid[c]
+        self.surface_grid[c] = code
+        return old != code
+
+    def rewrite_tiles(self, old: str, new: str) -> None:
+        if self.surface_grid is not None:
+            self.surface_grid[self.surface_grid == old] = new
+
+    # --- effects --------------------------------------------------------------------------------
+    def reward(self, amount: float) -> None:
+        self.score += amount
+
+    def create(self, template: int) -> int:
+        r = self.templates[template].radius
+        x = self.rng.uniform(-self.width / 2 + r, self.width / 2 - r)
+        y = self.rng.uniform(-self.height / 2 + r, self.height / 2 - r)
+        a = self.rng.uniform(0, 2 * math.pi)
+        self.events.append(("create", template))
+        return self.add(template, x, y, a)
+
+    def destroy(self, o: int) -> None:
+        self.events.append(("destroy", o))
+        self.pending_destroy.append(o)
+
+    def set_position(self, o: int, x: float, y: float) -> None:
+        self.objs[o].x, self.objs[o].y = float(x), float(y)
+
+    def put_on(self, item: int, holder: int) -> None:
+        if self.objs[holder].equipped < 0:
+            self.objs[holder].equipped = item
+            self.objs[item].holder = holder
+            self.events.append(("put_on", item, holder))
+
+    def throw(self, o: int, ux: float, uy: float) -> None:
+        self.events.append(("throw", o, ux, uy))
+        self.drop(o)
+
+    def drop(self, o: int) -> None:
+        item = self.objs[o].equipped
+        if item >= 0:
+            self.objs[item].holder = NONE
+            self.objs[o].equipped = NONE
+        self.events.append(("drop", o))
+
+    def damage(self, o: int, amount: float, source: int) -> None:
+        self.objs[o].hp -= amount
+        self.events.append(("damage", o, amount, source))
+        if self.objs[o].hp <= 0:
+            self.destroy(o)
+
+    # --- randomness ----------------------------------------------------------------------------------
+    def uniform(self, me: int, lo: float, hi: float) -> float:
+        return lo + (hi - lo) * float(self.rng.random())
+
+    def coin(self, me: int) -> bool:
+        return bool(self.rng.random() < 0.5)
+
+    def random_direction(self, me: int):
+        a = 2 * math.pi * float(self.rng.random())
+        return (math.cos(a), math.sin(a))

@@ -1,6 +1,6 @@
 """The benchmark's screenshots figure: every game's reference policy, side by
 side with its name (docs/images/gallery.png), like the paper's figure of all
-14 games. Each tile is a top-down frame of seed 1, `--frame` frames in.
+14 games. Each tile is a top-down frame of the first evaluation seed, `--frame` frames in.
 
     python experiments/gallery.py [--frame 900] [--columns 4] [--out docs/images/gallery.png]
 """
@@ -23,15 +23,14 @@ TILE = 300
 
 def shot(args):
     name, frame = args
-    from beyond_grid.game import Game
+    from beyond_grid.engine import Game
     from beyond_grid.registry import load_game_spec
     from beyond_grid.render import Painter
     game = Game(load_game_spec(name))
-    ep = game.episode(1, game.spec.reference)
+    ep = game.episode(game.spec.seeds[0], game.spec.policies["reference"])
     while not ep.done and ep.frame < frame:
         ep.step()
-    img = Painter(ep.level, max_side=TILE).draw(ep)
-    ep.release()
+    img = Painter(game.spec, ep.state.level, max_side=TILE).draw(ep.state)
     return name, img
 
 

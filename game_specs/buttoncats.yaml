@@ -1,77 +1,68 @@
+# Ported from the original's games/ButtonCats.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "ButtonCats" (numSeeds 5) (length 17) (maxLength 19)).
 name: ButtonCats
-summary: A mouse presses a button for points while cats hunt it.
+summary: A mouse bumps a button again and again while five cats take turns chasing it and wandering.
 rules: |
-  Every press of use within 1 m of the red button scores 1 (at most one
-  press every third of a second, 20 frames). `use` coasts (the mouse cannot
-  stop to press), so pressing means circling the button and coming back to
-  it. Three cats (orange) hunt the mouse: each runs straight at it. The cats
-  are slower than the mouse (2.2 m/s against 4 m/s) and turn more slowly. A
-  cat touching the mouse catches it: the mouse loses 5 points and starts
-  again at a random place at least 8 m from every cat (a second catch counts
-  only a second later). The episode runs the whole minute; the score is
-  presses minus 5 per catch, and can be negative. Round pillars stand on the
-  floor. Circling the button while the cats close in gets the mouse caught
-  over and over; the mouse has to break off, lead the cats away and come
-  back to the button ahead of them.
+  A 9x9 open arena with a button at the centre. The mouse (the player) starts
+  in the left part (x in [-4.5, -1]), five cats in the right part (x in
+  [1, 4.5]). Every time anything starts touching the button, cats included,
+  the score goes up by 1; a touch counts once, so the mouse presses again by
+  moving off and bumping the button anew. The cats run the MouseCats cycle:
+  five seconds chasing the mouse, five seconds wandering, each from a random
+  point of the cycle, slower than the mouse (speed 0.8 against 1.0). A cat
+  touching the mouse does 1 damage, which destroys the mouse and ends the
+  episode. There is no `use`. The mouse senses the button (`button`), the
+  nearest cat (`cat`) and whether it is touching the button (`n`); its search
+  adds turn, raydist and rundist.
+arena: [9, 9]
 frames: 3600
-seeds: 50
-arena: {size: [24, 24]}
-level:
-  - pillars: {count: [3, 6], radius: [0.5, 1.2], margin: 1.5}
-objects:
-  - name: mouse
-    shape: cylinder
-    radius: 0.4
-    height: 0.6
-    colour: "#8a8f99"
-    spawn: {away_from: {object: cat, distance: 8}}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        cat: {nearest: cat}
-        button: {nearest: button}
-      templates: [cat]
-  - name: button
-    shape: cylinder
-    radius: 0.6
-    height: 0.3
-    colour: "#d8342c"
-    body: static
-    spawn: {clearance: 1.5}
-  - name: cat
-    shape: cylinder
-    radius: 0.5
-    height: 0.8
-    colour: "#e07b28"
-    count: 3
-    spawn: {away_from: [{object: mouse, distance: 10}, {object: button, distance: 6}]}
-    character:
-      speed: 2.2
-      turn_rate: 180
-      controller:
-        program: (goto mouse)
-      sensors:
-        mouse: {nearest: mouse}
-events:
-  - on: use
-    by: mouse
-    near: {object: button, within: 1.0}
-    cooldown: 20
-    do:
-      - reward: 1
-  - on: contact
-    between: [mouse, cat]
-    cooldown: 60
-    do:
-      - reward: -5
-      - respawn: a
-reward_per_frame: 1
-reference: >-
-  (if (< (distance self cat) (* 2.5 2.5))
-      (if (< (distance self button) (distance self cat))
-          (if (< (distance self button) 2.5) use (goto button))
-          (go (from cat)))
-      (if (< (distance self button) 2.5) use (goto button)))
-trivial: "(if (< (distance self button) 2.5) use (goto button))"
+seeds: 5
+search: {length: 17, max_length: 19}
+player: Mouse
+templates:
+  Button:
+    shape: [cylinder, 0.4, 0.25]
+    color: "ff004d"
+    on_collision: "(reward 1.0)"
+  Mouse:
+    shape: [sphere, 0.3]
+    color: "fff1e8"
+    on_collision: "(if (Cat #0) (damage self 1.0 #0))"
+    sensors:
+      button: "(closest self Button all)"
+      cat: "(closest self Cat all)"
+      n: "(near self button)"
+    functions: [turn, raydist, rundist]
+    patterns:
+      - "(== none button)"
+      - "(== none cat)"
+      - "(== button cat)"
+      - "(dir button)"
+    policy: "(if n (if (< constant (distance self cat)) (goto cat) (go (left (maxDirection (raydist (left (- (dir cat) #0))))))) (go (maxDirection (* (raydist #0) (* (rundist #0 Cat) (alignment #0 (- (to cat) (from button))))))))"
+  Cat:
+    shape: [sphere, 0.4]
+    color: "ff6c24"
+    speed: 0.8
+    sensors:
+      prey: "(closest self Mouse all)"
+    let:
+      timer: "(uniform 0 600)"
+      chase: "true"
+    policy: |
+      (seq
+        (-= timer 1.0)
+        (if (< timer 0.0) (seq (= timer 300.0) (= chase (not chase))))
+        (if
+          (and chase (!= none prey)) (goto prey)
+          (go randomDirection)
+        )
+      )
+setup:
+  - "(position (create Button) 0 0)"
+  - "(position (create Mouse) (uniform -4.5 -1.0) (uniform -4.5 4.5))"
+  - "(for 5 (position (create Cat) (uniform 1.0 4.5) (uniform -4.5 4.5)))"
+policies:
+  reference: "(if n (if (< constant (distance self cat)) (goto cat) (go (left (maxDirection (raydist (left (- (dir cat) #0))))))) (go (maxDirection (* (raydist #0) (* (rundist #0 Cat) (alignment #0 (- (to cat) (from button))))))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"

@@ -1,62 +1,59 @@
+# Ported from the original's games/ButtonCheese.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (search "ButtonCheese" (numSeeds 50) (maxLength 19)).
 name: ButtonCheese
-summary: A mouse presses a button to make cheese appear, and eats the cheese.
+summary: A mouse bumps a button to make cheese appear somewhere on the map, then eats it.
 rules: |
-  Pressing use within 1 m of the red button makes one cheese appear at a
-  random free place within 8 m of the button (at most one press every
-  quarter second; at most 40 cheeses at once). Touching a cheese eats it:
-  1 point. Nothing else scores. `use` coasts (the mouse cannot stop to
-  press), so pressing means circling the button. Running back and forth
-  between button and each cheese wastes time: pressing many times, then
-  sweeping up the cheese, pays better.
+  An 8x8 open arena holding the mouse (the player) and a button, both on
+  random tiles. Every time the mouse starts touching the button a cheese
+  appears on a random free tile anywhere on the map; a touch counts once, so
+  the mouse presses again by moving off and bumping the button anew. There is
+  no `use`, and no cap on the cheeses but the free tiles. A mouse touching a
+  cheese eats it: +1. The episode always runs 3600 frames. The mouse senses
+  the nearest cheese (`cheese`, required: a policy must read it), the button
+  (`button`, required) and whether it is touching the button (`n`); its
+  search adds raydist.
+arena: [8, 8]
 frames: 3600
 seeds: 50
-arena: {size: [24, 24]}
-level:
-  - boxes: {count: [2, 5], size: [[1, 3], [1, 3]], margin: 1.5}
-objects:
-  - name: mouse
-    shape: cylinder
-    radius: 0.4
-    height: 0.6
-    colour: "#8a8f99"
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        button: {nearest: button}
-        cheese: {nearest: cheese}
-  - name: button
-    shape: cylinder
-    radius: 0.6
-    height: 0.3
-    colour: "#d8342c"
-    body: static
-    spawn: {away_from: {object: mouse, distance: 6}, clearance: 1.5}
-  - name: cheese
-    shape: cylinder
-    radius: 0.3
-    height: 0.3
-    colour: "#f4d03f"
-    body: ghost
-    rays: true
-    count: 0
-    pool: 40
-    spawn: {near: {object: button, distance: 8}}
-events:
-  - on: use
-    by: mouse
-    near: {object: button, within: 1.0}
-    cooldown: 15
-    do:
-      - spawn: cheese
-  - on: contact
-    between: [mouse, cheese]
-    do:
-      - despawn: b
-      - reward: 1
-reference: >-
-  (if (< (distance self cheese) (x2 2.5))
-      (goto cheese)
-      (if (< (distance self button) 2.5) use (goto button)))
-trivial: "(if (< (distance self button) 2.5) use (goto button))"
+search: {max_length: 19}
+player: Mouse
+templates:
+  Cheese:
+    shape: [cylinder, 0.3, 0.2]
+    color: "ffec27"
+  Button:
+    shape: [cylinder, 0.4, 0.25]
+    color: "ff004d"
+  Mouse:
+    shape: [sphere, 0.3]
+    color: "fff1e8"
+    on_collision: |
+      (if
+        (Button #0) (create Cheese)
+        (Cheese #0) (seq (destroy #0) (reward 1.0))
+      )
+    sensors:
+      cheese: {expr: "(closest self Cheese all)", required: true}
+      button: {expr: "(closest self Button all)", required: true}
+      n: "(near self button)"
+    functions: [raydist]
+    patterns:
+      - "(== none button)"
+      - "(== button cheese)"
+      - "(dir button)"
+      - "(dir cheese)"
+    policy: "(go dir)"
+setup:
+  - "(create Mouse)"
+  - "(create Button)"
+policies:
+  # provisional: the file's active policy is a placeholder; this is the longest of its
+  # commented-out ones (the lead re-picks once the engine scores them)
+  reference: "(if n (if (< constant (raydist (right (dir self)))) (go (- (right (dir self)) (to button))) (go (left (to cheese)))) (if (< constant (distance self cheese)) (goto button) (goto cheese)))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(if (== none cheese) (goto button) (goto cheese))"
+    - "(go (maxDirection (* (raydist #0) (alignment #0 (to button)))))"
+    - "(if n (if (< constant (raydist (right (dir self)))) (go (- (right (dir self)) (to button))) (go (left (to cheese)))) (if (< constant (distance self cheese)) (goto button) (goto cheese)))"
+    - "(if (near self button) (go (right (to button))) (if (< (distance self button) (distance self cheese)) (goto button) (goto cheese)))"
+    - "(if (< (distance self cheese) (x2 (distance self button))) (goto cheese) (if n (go (right (to button))) (goto button)))"

@@ -1,102 +1,86 @@
+# Ported from the original's games/ButtonCheeseCats.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "ButtonCheeseCats" (numSeeds 5) (maxLength 18)).
 name: ButtonCheeseCats
-summary: A mouse presses a button to make cheese appear and eats it, while cats hunt it.
+summary: A mouse bumps a button to make cheese appear, and eats it, while two cats take turns chasing it and wandering.
 rules: |
-  Pressing use within 1 m of the red button makes one cheese appear at a
-  random free place within 8 m of the button (at most one press every
-  quarter second; at most 40 cheeses at once). Touching a cheese eats it: 1
-  point. `use` coasts (the mouse cannot stop to press), so pressing means
-  circling the button. Two cats (orange) hunt the mouse: each runs straight
-  at it. The cats are slower than the mouse (2.2 m/s against 4 m/s) and turn
-  more slowly. A cat touching the mouse catches it: the mouse loses 1 point
-  and starts again at a random place at least 8 m from every cat (a second
-  catch counts only a second later). The episode runs the whole minute; the
-  score is cheese eaten minus catches, and can be negative. Round pillars
-  stand on the floor. The ButtonCheese plan (press, then sweep up the
-  cheese) still pays, but the cats come to the button and the cheese around
-  it: a good mouse presses and eats while the cats are far, and runs when
-  one comes closer than what it is going for.
+  A 9x9 open arena (the checkered floor is decoration) with a button at the
+  centre; the mouse (the player) starts at (1, 0), touching it, and two cats
+  start 4 tiles from the centre in random directions. Every time anything
+  starts touching the button, cats included, a cheese appears on a random
+  free tile; a touch counts once. A mouse touching a cheese eats it: +1. The
+  cats run the MouseCats cycle: five seconds chasing the mouse, five seconds
+  wandering, slower than the mouse (speed 0.8 against 1.0). A cat touching
+  the mouse does 1 damage, which destroys the mouse and ends the episode.
+  There is no `use`. The mouse senses the nearest cheese (`cheese`), the
+  button (`button`), the nearest cat (`cat`) and whether it is touching the
+  button (`n`); its search adds raydist, turn and rundist.
+arena: [9, 9]
 frames: 3600
-seeds: 50
-arena: {size: [24, 24]}
+seeds: 5
+search: {max_length: 18}
+player: Mouse
 level:
-  - pillars: {count: [3, 6], radius: [0.5, 1.2], margin: 1.5}
-objects:
-  - name: mouse
-    shape: cylinder
-    radius: 0.4
-    height: 0.6
-    colour: "#8a8f99"
-    spawn: {away_from: {object: cat, distance: 8}}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        cat: {nearest: cat}
-        button: {nearest: button}
-        cheese: {nearest: cheese}
-      templates: [cat, cheese]
-  - name: button
-    shape: cylinder
-    radius: 0.6
-    height: 0.3
-    colour: "#d8342c"
-    body: static
-    spawn: {clearance: 1.5}
-  - name: cat
-    shape: cylinder
-    radius: 0.5
-    height: 0.8
-    colour: "#e07b28"
-    count: 2
-    spawn: {away_from: [{object: mouse, distance: 10}, {object: button, distance: 6}]}
-    character:
-      speed: 2.2
-      turn_rate: 180
-      controller:
-        program: (goto mouse)
-      sensors:
-        mouse: {nearest: mouse}
-  - name: cheese
-    shape: cylinder
-    radius: 0.3
-    height: 0.3
-    colour: "#f4d03f"
-    body: ghost
-    rays: true
-    count: 0
-    pool: 40
-    spawn: {near: {object: button, distance: 8}}
-events:
-  - on: use
-    by: mouse
-    near: {object: button, within: 1.0}
-    cooldown: 15
-    do:
-      - spawn: cheese
-  - on: contact
-    between: [mouse, cheese]
-    do:
-      - despawn: b
-      - reward: 1
-  - on: contact
-    between: [mouse, cat]
-    cooldown: 60
-    do:
-      - reward: -1
-      - respawn: a
-reward_per_frame: 40
-reference: >-
-  (if (< (distance self cat) (x2 2.5))
-      (if (< (distance self cheese) (distance self cat))
-          (go (to cheese))
-          (if (< (distance self button) (distance self cat))
-              (if (< (distance self button) 2.5) use (goto button))
-              (go (from cat))))
-      (if (< (distance self cheese) (x2 2.5))
-          (goto cheese)
-          (if (< (distance self button) 2.5) use (goto button))))
-trivial: >-
-  (if (< (distance self cheese) (x2 2.5))
-      (goto cheese)
-      (if (< (distance self button) 2.5) use (goto button)))
+  - apply: [GG/GG, EG/GE]
+  - markov: [[EG/GG, EG/GE]]
+templates:
+  Cheese:
+    shape: [cylinder, 0.3, 0.2]
+    color: "ffec27"
+  Button:
+    shape: [cylinder, 0.4, 0.25]
+    color: "ff004d"
+    on_collision: "(create Cheese)"
+  Mouse:
+    shape: [sphere, 0.3]
+    color: "fff1e8"
+    on_collision: |
+      (if
+        (Cheese #0) (seq (destroy #0) (reward 1.0))
+        (Cat #0) (damage self 1.0 #0)
+      )
+    sensors:
+      cheese: "(closest self Cheese all)"
+      button: "(closest self Button all)"
+      cat: "(closest self Cat all)"
+      n: "(near self button)"
+    functions: [raydist, turn, rundist]
+    patterns:
+      - "(== none button)"
+      - "(== none cat)"
+      - "(== cheese button)"
+      - "(== button cat)"
+      - "(== cheese cat)"
+      - "(dir button)"
+      - "(dir cheese)"
+    # the file holds two active policies, (go (dir self)) and this one; the later wins
+    policy: "(if (< constant (distance self cheese)) (if n (go (dir cat)) (go (maxDirection (rundist #0 Cat)))) (goto cheese))"
+  Cat:
+    shape: [sphere, 0.4]
+    color: "ff6c24"
+    speed: 0.8
+    sensors:
+      prey: "(closest self Mouse all)"
+    let:
+      timer: "(uniform 0 600)"
+      chase: "true"
+    policy: |
+      (seq
+        (-= timer 1.0)
+        (if (< timer 0.0) (seq (= timer 300.0) (= chase (not chase))))
+        (if
+          (and chase (!= none prey)) (goto prey)
+          (go randomDirection)
+        )
+      )
+setup:
+  - "(position (create Button) 0 0)"
+  - "(position (create Mouse) 1 0)"
+  - "(for 2 (position (create Cat) (* 4 randomDirection)))"
+policies:
+  reference: "(if (< constant (distance self cheese)) (if n (go (dir cat)) (go (maxDirection (rundist #0 Cat)))) (goto cheese))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"
+    - "(if (== none cheese) (go (- (maxDirection (rundist #0 Cat)) (to cat))) (if (< (rundist (from cheese) Cheese) (x2 (raydist (left (- (dir self) (to cheese)))))) (if (< (x2 constant) (raydist (right (to cheese)))) (go (right (to cheese))) (goto cheese)) (if (< (distance self button) (raydist (from cheese))) (goto cheese) (go (right (dir cat))))))"
+    - "(if (< (raydist (dir self)) (x2 (distance self cat))) (if n (goto cat) (goto button)) (go (from cat)))"
+    - "(if (== none cheese) (go (- (maxDirection (rundist #0 Cat)) (to cat))) (if (< (rundist (from cheese) Cheese) (x2 (raydist (left (- (dir self) (to cheese)))))) (if (< (x2 constant) (raydist (right (to cheese)))) (go (right (to cheese))) (goto cheese)) (if (< (distance self button) (raydist (from cheese))) (goto cheese) (go (right (dir cat))))))"

@@ -1,77 +1,63 @@
+# Ported from the original's games/Dodgeball.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "Dodgeball" (numSeeds 10) (length 16) (maxLength 22)).
 name: Dodgeball
-summary: Pick up a ball, throw it, hit a moving target.
+summary: A thrower picks up the ball and hits a wandering citizen with it, again and again.
 rules: |
-  Three balls lie on the floor of a hall with a few crates. Pressing use
-  within 0.5 m of a free ball while holding nothing picks it up; pressing use
-  while holding one throws it straight ahead at 14 m/s. A thrown ball is a
-  real rigid body: it flies along the floor, bounces off walls and crates,
-  and slows down. Every time a ball moving faster than 4 m/s strikes the
-  target (a wandering dummy) the thrower scores 1, and that ball is taken
-  away and put down somewhere else, at least 4 m from the player, to be
-  fetched again. Throwing blind scores little: a good policy
-  fetches the nearest ball, turns to face the target, and throws from close
-  enough to hit. `rundist` along the facing tells whether the target is
-  straight ahead. One minute.
+  A 12x12 open arena holding one ball, a citizen and the thrower (the
+  player), each on a random tile. The citizen wanders like Chase's target (a
+  coin at birth picks its veer from walls less than 1 tile ahead; otherwise a
+  fresh random direction every frame). A ball touching the thrower is picked
+  up if the thrower's hands are empty; `use` throws the held ball along the
+  facing from head height, and the thrower is stunned for 15 frames. The ball
+  flies a few tiles under gravity, bounces and stops; it flies through
+  characters and bounces off the arena edges. Every time the ball starts
+  touching the citizen the score goes up by 1, moving or resting, so the
+  citizen walking into a ball on the floor scores too. The episode always
+  runs 3600 frames. The thrower senses the citizen (`target`), the free ball
+  (`ball`, none while held) and whether the citizen is the first thing
+  straight ahead (`targetAhead`); its search adds aligned.
+arena: [12, 12]
 frames: 3600
-seeds: 50
-arena: {size: [20, 14]}
-level:
-  - boxes: {count: [2, 4], size: [[0.8, 2], [0.8, 2]], margin: 2.0}
-objects:
-  - name: player
-    shape: cylinder
-    radius: 0.45
-    height: 1.0
-    colour: "#3b6fd4"
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        ball: {nearest: ball, free: true}
-        target: {nearest: target}
-        empty: {empty: true}
-      templates: [target, ball]
-  - name: target
-    shape: cylinder
-    radius: 0.6
-    height: 1.2
-    colour: "#e67e22"
-    spawn: {away_from: {object: player, distance: 6}}
-    character:
-      speed: 2.0
-      turn_rate: 180
-      controller: {builtin: wander, turn_every: [40, 160], avoid: 2.0}
-  - name: ball
-    shape: sphere
-    radius: 0.25
-    colour: "#c0392b"
-    body: dynamic
-    mass: 0.4
-    friction: 0.2
-    restitution: 0.6
-    damping: 0.4
-    count: 3
-    spawn: {away_from: {object: player, distance: 4}}
-events:
-  - on: use
-    by: player
-    near: {object: ball, within: 0.5}
-    if: [{holding: {who: actor, what: nothing}}]
-    do: [pickup]
-  - on: use
-    by: player
-    if: [{holding: {who: actor, what: ball}}]
-    do: [{throw: {who: actor, speed: 14}}]
-  - on: contact
-    between: [ball, target]
-    if: [{speed_above: {of: a, value: 4}}]
-    do: [{reward: 1}, {respawn: a}]
-reward_per_frame: 3
-reference: >-
-  (if empty
-      (if (< (distance self ball) 2.5)
-          use
-          (if (< (gap (dir self)) 2.5) (go (right (dir self))) (goto ball)))
-      (if (< (rundist (dir self) target) (x2 (x2 2.5))) use (goto target)))
-trivial: "(if (< (distance self ball) 2.5) use (goto ball))"
+seeds: 10
+search: {length: 16, max_length: 22}
+player: Thrower
+templates:
+  Ball:
+    shape: [sphere, 0.4]
+    color: "fff1e8"
+    on_collision: |
+      (if
+        (Citizen #0) (reward 1.0)
+        (Thrower #0) (putOn self #0)
+      )
+  Citizen:
+    shape: [capsule, 0.5, 1.5]
+    color: "ab5236"
+    let:
+      r: "coin"
+    policy: "(if (< (raydist dir) 1.0) (if r (go left) (go right)) (go randomDirection))"
+  Thrower:
+    shape: [capsule, 0.4, 1.3]
+    color: "065ab5"
+    speed: 0.9
+    on_use: "(throw self dir)"
+    sensors:
+      target: "(closest self Citizen all)"
+      ball: "(closest self Ball all)"
+      targetAhead: "(== target (beamcast dir))"
+    functions: [aligned]
+    patterns:
+      - "(dir ball)"
+      - "(== none target)"
+      - "(== target ball)"
+    policy: "(if (aligned (to target) (to ball)) (if (< (x2 constant) (distance target ball)) (if targetAhead (go (left (- (to target) (dir self)))) use) (goto ball)) (if (< constant (distance target ball)) (if targetAhead use (goto target)) (go (- (left (to ball)) (from ball)))))"
+setup:
+  - "(create Ball)"
+  - "(create Citizen)"
+  - "(create Thrower)"
+policies:
+  reference: "(if (aligned (to target) (to ball)) (if (< (x2 constant) (distance target ball)) (if targetAhead (go (left (- (to target) (dir self)))) use) (goto ball)) (if (< constant (distance target ball)) (if targetAhead use (goto target)) (go (- (left (to ball)) (from ball)))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(if (== none ball) use (go (to ball)))"
+    - "(if targetAhead (go (dir target)) (if (== none ball) (if (< 0.75 (distance self target)) (goto target) use) (goto ball)))"

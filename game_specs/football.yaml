@@ -1,150 +1,137 @@
+# Ported from the original's games/Football.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "Football" (steps 10800) (numSeeds 5) (length 8) (maxLength 10)).
 name: Football
-summary: Three players a side, a physical ball, two goals, three minutes; the score is the goal difference.
+summary: Five players carry, pass and shoot a ball into the opponents' goal against a scripted team of five.
 rules: |
-  Red (the policy under test, driving all three red players, each from its
-  own point of view) plays blue (a scripted team) on a 30 x 18 m pitch with
-  a goal mouth 3 m wide in the middle of each end wall (`mygoal` and
-  `theirgoal` are markers at the middle of the two goal mouths). Pressing use within
-  0.4 m of the ball kicks it at 12 m/s along the kicker's facing (at most
-  one kick per player every 10 frames); players also push the ball and
-  each other just by running into them. When the ball is wholly over a goal
-  line, the team defending that goal loses a point and the other team gains
-  one, and everyone returns to the kick-off positions (the ball's spot
-  near the centre differs from seed to seed). Kicks of the ball in the
-  same frame add up. A ball that reaches a side line, or an end line
-  outside the goal mouth, is put back in play at a random spot near the
-  centre (so it cannot be pinned in a corner). The score is red's
-  goals minus blue's after three minutes. `amAttacker` is true for the
-  player of a team nearest the ball, so one program can give roles to its
-  players.
+  A 28x20 open pitch with a goal at each end (solid 0.4x4 blocks at
+  x = -13.8 and x = 13.8). Team A (pink, scripted) starts at random points of
+  the left half, team B (blue: all five run the policy) of the right half,
+  and the ball at the centre. A ball touching a player with empty hands is
+  carried by that player; a carrier touching any other player fumbles (the
+  ball is thrown in a random direction); `use` throws the carried ball along
+  the facing (it flies, bounces and stops) and stuns the thrower for 15
+  frames. The ball reaching GoalA (team A's goal, left) scores +1, reaching
+  GoalB (team B's own, right) scores -1; after a goal the ball is replaced by
+  a fresh one at the centre and every player is put back at a random point of
+  its half. Team A's script: each player targets the loose ball, else a
+  teammate carrying it, else an opponent carrying it; the one nearest the
+  ball or the enemy carrier (or one the carrier faces) chases, the one
+  nearest its own goal keeps it, the others keep away from teammates near the
+  target; a carrier shoots with the goal ahead within 5, passes with a friend
+  ahead, dodges a nearer enemy within 2.5, and otherwise dribbles to the goal.
+  The episode runs 10800 frames. Team B senses the ball (`ball`, free only),
+  its own goal (`home`), the goal to attack (`goal`), whether that goal
+  (`goalAhead`) or a teammate (`friendAhead`) is the first thing ahead, and
+  whether its hands are empty (`empty`); its search adds no functions.
+arena: [28, 20]
 frames: 10800
 seeds: 5
-arena: {size: [34, 18]}
-level:
-  - walls:
-      - [-15, -9, -15, -1.5]
-      - [-15, 1.5, -15, 9]
-      - [15, -9, 15, -1.5]
-      - [15, 1.5, 15, 9]
-      - [-17, -1.5, -15, -1.5]
-      - [-17, 1.5, -15, 1.5]
-      - [15, -1.5, 17, -1.5]
-      - [15, 1.5, 17, 1.5]
-  - posts: [[-15, -9, 2], [-15, 9, 2], [15, -9, 2], [15, 9, 2]]   # round off the corners
-objects:
-  - name: red
-    shape: cylinder
-    radius: 0.45
-    height: 1.0
-    colour: "#d33a2c"
-    team: red
-    count: 3
-    spawn: {at: [[-4, 0], [-9, 4], [-9, -4]], facing: [1, 0]}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors: &player_sensors
-        ball: {nearest: ball}
-        mygoal: {nearest: [red_mouth, blue_mouth], team: own}
-        theirgoal: {nearest: [red_mouth, blue_mouth], team: other}
-        teammate: {nearest: [red, blue], team: own}
-        opponent: {nearest: [red, blue], team: other}
-        amAttacker: {attacker: ball}
-  - name: blue
-    shape: cylinder
-    radius: 0.45
-    height: 1.0
-    colour: "#2e6fd8"
-    team: blue
-    count: 3
-    spawn: {at: [[4, 0], [9, 4], [9, -4]], facing: [-1, 0]}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller:
-        program: >-
-          (if amAttacker (if (< (distance self ball) 2.5) (if (aligned (dir self) (to theirgoal)) use (goto theirgoal)) (goto ball)) (if (< (distance self mygoal) (x2 (x2 2.5))) (goto ball) (goto mygoal)))
-      sensors: *player_sensors
-  - name: ball
-    shape: sphere
-    radius: 0.3
-    colour: "#f4f4f4"
-    body: dynamic
-    mass: 0.45
-    friction: 0.1
-    restitution: 0.7
-    damping: 0.05
-    spawn: {region: [-1.5, -3, 1.5, 3]}
-  - name: sideline
-    shape: cuboid
-    size: [30, 0.4, 1]
-    colour: "#dfe6d8"
-    body: ghost
-    count: 2
-    spawn: {at: [[0, 8.8], [0, -8.8]]}
-  - name: endline
-    shape: cuboid
-    size: [0.4, 7.5, 1]
-    colour: "#dfe6d8"
-    body: ghost
-    count: 4
-    spawn: {at: [[-14.8, 5.25], [-14.8, -5.25], [14.8, 5.25], [14.8, -5.25]]}
-  - name: red_goal
-    shape: cuboid
-    size: [1.4, 3, 1]
-    colour: "#f5b7b1"
-    body: ghost
-    team: red
-    spawn: {at: [-16.3, 0]}
-  - name: blue_goal
-    shape: cuboid
-    size: [1.4, 3, 1]
-    colour: "#aed6f1"
-    body: ghost
-    team: blue
-    spawn: {at: [16.3, 0]}
-  - name: red_mouth
-    shape: cylinder
-    radius: 0.2
-    colour: "#d33a2c"
-    body: ghost
-    team: red
-    spawn: {at: [-14.6, 0]}
-  - name: blue_mouth
-    shape: cylinder
-    radius: 0.2
-    colour: "#2e6fd8"
-    body: ghost
-    team: blue
-    spawn: {at: [14.6, 0]}
-events:
-  - on: contact
-    between: [ball, sideline]
-    do: [{respawn: a}]
-  - on: contact
-    between: [ball, endline]
-    do: [{respawn: a}]
-  - on: use
-    by: [red, blue]
-    near: {object: ball, within: 0.4}
-    cooldown: 10
-    do: [{kick: {object: target, speed: 12}}]
-  - on: contact
-    between: [ball, red_goal]
-    do:
-      - reward: {amount: 1, of: b, team: other}
-      - reward: {amount: -1, of: b, team: own}
-      - kickoff
-  - on: contact
-    between: [ball, blue_goal]
-    do:
-      - reward: {amount: 1, of: b, team: other}
-      - reward: {amount: -1, of: b, team: own}
-      - kickoff
-reward_per_frame: 1
-reference: >-
-  (if (< (distance self ball) 2.5)
-      (if (aligned (dir self) (to theirgoal)) use (goto theirgoal))
-      (goto ball))
-trivial: "(go (dir self))"
+search: {length: 8, max_length: 10}
+player: PlayerB
+templates:
+  GoalA:
+    shape: [cuboid, 0.4, 4, 2]
+    color: "ff004d"
+  GoalB:
+    shape: [cuboid, 0.4, 4, 2]
+    color: "065ab5"
+  Ball:
+    shape: [sphere, 0.5]
+    color: "fff1e8"
+    on_collision: |
+      (if
+        (or (PlayerA #0) (PlayerB #0))
+        (putOn self #0)
+
+        (or (GoalA #0) (GoalB #0))
+        (seq
+          (if (GoalA #0) (reward 1.0) (reward -1.0))
+          ; A fresh ball clears its velocity after a goal.
+          (destroy self)
+          (position (create Ball) 0 0)
+          (foreach PlayerA (position #1 (uniform -13 -1) (uniform -10 10)))
+          (foreach PlayerB (position #1 (uniform 1 13) (uniform -10 10)))
+        )
+      )
+  PlayerA:
+    shape: [capsule, 0.5, 1.6]
+    color: "ff77a8"
+    on_use: "(throw self dir)"
+    on_collision: "(if (and (or (PlayerA #0) (PlayerB #0)) (!= equipped none)) (throw self randomDirection))"
+    sensors:
+      a: "all"
+      ball: "(closest self Ball a)"
+      home: "(closest self GoalA a)"
+      goal: "(closest self GoalB a)"
+      goalAhead: "(== (beamcast dir) goal)"
+      friendAhead: "(PlayerA (beamcast dir))"
+      empty: "(== none equipped)"
+      friend: "(closest self PlayerA a)"
+      enemy: "(closest self PlayerB a)"
+      teamLeader: "(closest self (and (PlayerA #0) (Ball (equipped #0))) a)"
+      enemyLeader: "(closest self (and (PlayerB #0) (Ball (equipped #0))) a)"
+    let:
+      target: "none"
+    policy: |
+      (seq
+        ; Prefer the loose ball, then its carrier on either team.
+        (= target ball)
+        (if (== target none) (= target teamLeader))
+        (if (== target none) (= target enemyLeader))
+        (if
+          empty
+          (if
+            (or (== (closest ball PlayerA all) self) (== (closest enemyLeader PlayerA all) self) (< (dotproduct (dir enemyLeader) (to enemyLeader)) 0.0))
+            (goto target)
+
+            (== (closest home PlayerA all) self)
+            (if (near self home) (turn (to target)) (goto home))
+
+            (< (distance self target) 5.0)
+            (go (from friend))
+
+            (goto target)
+          )
+
+          (and goalAhead (< (distance self goal) 5.0))
+          use
+
+          friendAhead
+          use
+
+          (and (< (distance self enemy) 2.5) (< (distance enemy goal) (distance self goal)))
+          (go (+ (x2 (from enemy)) (to goal)))
+
+          (goto goal)
+        )
+      )
+  PlayerB:
+    shape: [capsule, 0.5, 1.6]
+    color: "29adff"
+    on_use: "(throw self dir)"
+    on_collision: "(if (and (or (PlayerA #0) (PlayerB #0)) (!= equipped none)) (throw self randomDirection))"
+    sensors:
+      a: "all"
+      ball: "(closest self Ball a)"
+      home: "(closest self GoalB a)"
+      goal: "(closest self GoalA a)"
+      goalAhead: "(== (beamcast dir) goal)"
+      friendAhead: "(PlayerB (beamcast dir))"
+      empty: "(== none equipped)"
+    patterns:
+      - "(== none home)"
+      - "(== none goal)"
+    # Defensive baseline policy.
+    policy: "(if empty (if (< (distance self home) 3) (goto ball) (goto home)) (if goalAhead use (goto goal)))"
+setup:
+  - "(position (create GoalA) -13.8 0)"
+  - "(position (create GoalB) 13.8 0)"
+  - "(position (create Ball) 0 0)"
+  - "(for 5 (create PlayerA))"
+  - "(for 5 (create PlayerB))"
+  - "(foreach PlayerA (position #0 (uniform -13 -1) (uniform -10 10)))"
+  - "(foreach PlayerB (position #0 (uniform 1 13) (uniform -10 10)))"
+policies:
+  reference: "(if empty (if (< (distance self home) 3) (goto ball) (goto home)) (if goalAhead use (goto goal)))"
+  trivial: "(go (dir self))"
+  original_alternatives: []

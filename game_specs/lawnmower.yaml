@@ -1,32 +1,42 @@
+# Ported from the original's games/Lawnmower.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "Lawnmower" (numSeeds 50) (length 18) (maxLength 25)).
 name: Lawnmower
-summary: A mower cuts as much of a square lawn as it can in a minute (Koza's lawnmower, continuous).
+summary: A robot mows as much of the lawn as it can among random walls.
 rules: |
-  The lawn is a grid of 1 m tiles over the whole 12 x 12 m garden, with a
-  few round stones on it. Wherever the mower's centre passes over uncut
-  grass, that tile is cut: 1 point each. The mower turns no tighter than
-  about a metre's radius, so neat back-and-forth rows one tile apart are
-  impossible; spirals, wide zig-zags and wall-following all cover the lawn
-  at different speeds. `(tile v)` tells whether the grass under the point
-  self + v is still uncut. The episode lasts one minute.
+  A 12x12 lawn with seven random wall segments four tiles long, four holes
+  punched in them; every open region is joined to the others and the pockets
+  that cannot be joined are filled in. The robot (the player) starts on a
+  random tile. Every frame it changes the grass tile under its centre to
+  earth ("E", mowed); each tile mowed for the first time scores 1. The
+  episode always runs 3600 frames. The robot has no sensors; its search adds
+  tile (true where the tile at self + v is already mowed) and raydist.
+arena: [12, 12]
 frames: 3600
 seeds: 50
-arena: {size: [12, 12]}
+search: {length: 18, max_length: 25}
+player: Robot
 level:
-  - pillars: {count: [1, 3], radius: [0.3, 0.6], margin: 1.5}
-tiles: {cell: 1.0, cleared_by: mower, reward: 1}
-objects:
-  - name: mower
-    shape: cylinder
-    radius: 0.45
-    height: 0.5
-    colour: "#c0392b"
-    character:
-      speed: 2.5
-      turn_rate: 150
-      controller: policy
-reward_per_frame: 1
-reference: >-
-  (if (tile (dir self))
-      (go (dir self))
-      (if (tile (left (dir self))) (go (left (dir self))) (go (right (dir self)))))
-trivial: "(go (dir self))"
+  - for: 7
+    do: [{apply: [AAAA/AAAA, AAAA/WWWW]}]
+  - for: 4
+    do: [{apply: [WWW, WAW]}]
+  - markov: [[AW/WA, AA/WA]]
+  - apply: [AA/AA, EE/EE]
+  - markov: [[EA, EE], [EWA, EEE]]
+  - par: [A, S]
+  - par: [E, A]
+templates:
+  Robot:
+    shape: [cylinder, 0.5, 0.3]
+    color: "ff6c24"
+    functions: [tile, raydist]
+    on_frame: '(if (changeTileTo "E") (reward 1.0))'
+    policy: "(if (tile (maxDirection (raydist #0))) (go (left (- (maxDirection (* (raydist #0) (alignment #0 (left (dir self))))) (dir self)))) (if (tile (dir self)) (go (dir self)) (go (maxDirection (raydist #0)))))"
+setup:
+  - "(create Robot)"
+policies:
+  reference: "(if (tile (maxDirection (raydist #0))) (go (left (- (maxDirection (* (raydist #0) (alignment #0 (left (dir self))))) (dir self)))) (if (tile (dir self)) (go (dir self)) (go (maxDirection (raydist #0)))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"
+    - "(if (tile (dir self)) (go (maxDirection (* (raydist #0) (alignment #0 (dir self))))) (go (- (maxDirection (raydist (left (- (dir self) #0)))) (dir self))))"

@@ -1,75 +1,64 @@
+# Ported from the original's games/MouseCats.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "MouseCats" (numSeeds 50) (length 17) (maxLength 23)).
 name: MouseCats
-summary: A mouse survives as long as it can while a pack of slower cats hunts it.
+summary: A mouse survives as long as it can among twelve cats that take turns chasing it and wandering.
 rules: |
-  Three cats (orange) hunt the mouse (grey). The mouse is faster (4 m/s
-  against 3.2 m/s) and turns more sharply, but the cats hunt as a pack: the
-  cat nearest the mouse runs straight at it, the other two run for the point
-  8 m ahead of the mouse along its facing, to cut it off. The mouse scores 1
-  for every frame it survives. A cat touching the mouse catches it: the
-  episode ends there, so the score is the number of frames survived (3600 at
-  most). The mouse starts near the middle, the cats at least 10 m away; a few
-  boxes stand on the floor. Fleeing straight away from the nearest cat ends
-  in a wall or a corner where the pack closes in, and running laps along the
-  walls often leads into the cats waiting ahead; a mouse that keeps its distance,
-  turns aside before a wall and slips out between the cats survives. `use`
-  does nothing.
+  A 9x9 open arena (the checkered floor is decoration). The mouse (the player)
+  starts at the centre; twelve cats start 4 tiles from the centre, each in a
+  random direction. A cat is a little bigger than the mouse and slower (speed
+  0.8 against 1.0, so 1.92 against 2.4 tiles a second), and runs a
+  five-second cycle: each cat's timer starts at a random point of a
+  ten-second span, and every time it runs out the cat switches between
+  chasing the mouse (goto) and wandering (a fresh random direction every
+  frame). A cat touching the mouse does 1 damage, which destroys the mouse
+  and ends the episode. The score is 1 for every frame the mouse is alive,
+  3600 at most. The mouse senses its nearest cat (`cat`); its search adds
+  raydist, turn and rundist.
+arena: [9, 9]
 frames: 3600
 seeds: 50
-arena: {size: [24, 24]}
+search: {length: 17, max_length: 23}
+player: Mouse
 level:
-  - boxes: {count: [3, 6], size: [[1, 3], [1, 3]], margin: 1.5}
-objects:
-  - name: mouse
-    shape: cylinder
-    radius: 0.4
-    height: 0.6
-    colour: "#8a8f99"
-    spawn: {region: [-4, -4, 4, 4]}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        cat: {nearest: cat}
-      templates: [cat]
-  - name: cat
-    shape: cylinder
-    radius: 0.5
-    height: 0.8
-    colour: "#e07b28"
-    count: 3
-    spawn: {away_from: {object: mouse, distance: 10}}
-    character:
-      speed: 3.2
-      turn_rate: 180
-      # the hunter (the cat nearest the mouse) runs at it; the others run for
-      # the point 8 m ahead of the mouse: (to mouse) + 8 (dir mouse), where
-      # (left (left v)) is -v, so (- u (left (left v))) is u + v
-      controller:
-        program: |-
-          (if hunter
-              (goto mouse)
-              (go (- (- (- (- (- (- (- (- (to mouse)
-                  (left (left (dir mouse)))) (left (left (dir mouse))))
-                  (left (left (dir mouse)))) (left (left (dir mouse))))
-                  (left (left (dir mouse)))) (left (left (dir mouse))))
-                  (left (left (dir mouse)))) (left (left (dir mouse))))))
-      sensors:
-        mouse: {nearest: mouse}
-        hunter: {attacker: mouse}
-events:
-  - on: frame
-    do:
-      - reward: 1
-  - on: contact
-    between: [mouse, cat]
-    do:
-      - end
-reward_per_frame: 1
-reference: >-
-  (if (< (distance self cat) (x2 2.5))
-      (if (< (gap (dir self)) 2.5)
-          (go (maxDirection (* (gap #0) (rundist #0 cat))))
-          (go (from cat)))
-      (goto none))
-trivial: "(go (from cat))"
+  - apply: [GG/GG, EG/GE]
+  - markov: [[EG/GG, EG/GE]]
+templates:
+  Mouse:
+    speed: 1.0
+    shape: [sphere, 0.3]
+    color: "fff1e8"
+    on_collision: "(if (Cat #0) (damage self 1.0 #0))"
+    sensors:
+      cat: "(closest self Cat all)"
+    functions: [raydist, turn, rundist]
+    patterns:
+      - "(== none cat)"
+    policy: "(if (< constant (rundist (dir self) Cat)) (go (- (left (maxDirection (rundist #0 Cat))) (maxDirection (raydist (left (- (dir cat) #0)))))) (if (< (raydist (dir self)) (x2 (raydist (to cat)))) (if (< constant (rundist (to cat) Cat)) (goto cat) (go (maxDirection (rundist #0 Cat)))) (go (dir self))))"
+  Cat:
+    shape: [sphere, 0.4]
+    color: "ff6c24"
+    speed: 0.8
+    sensors:
+      prey: "(closest self Mouse all)"
+    let:
+      timer: "(uniform 0 600)"
+      chase: "true"
+    policy: |
+      (seq
+        (-= timer 1.0)
+        (if (< timer 0.0) (seq (= timer 300.0) (= chase (not chase))))
+        (if
+          (and chase (!= none prey)) (goto prey)
+          (go randomDirection)
+        )
+      )
+on_frame: "(foreach Mouse (reward 1.0))"
+setup:
+  - "(position (create Mouse) 0 0)"
+  - "(for 12 (position (create Cat) (* 4.0 randomDirection)))"
+policies:
+  reference: "(if (< constant (rundist (dir self) Cat)) (go (- (left (maxDirection (rundist #0 Cat))) (maxDirection (raydist (left (- (dir cat) #0)))))) (if (< (raydist (dir self)) (x2 (raydist (to cat)))) (if (< constant (rundist (to cat) Cat)) (goto cat) (go (maxDirection (rundist #0 Cat)))) (go (dir self))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"
+    - "(if (< 3.0 (distance self cat)) (go (left (- dir (dir cat)))) (go (maxDirection (rundist #0 Cat))))"

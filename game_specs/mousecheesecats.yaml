@@ -1,91 +1,67 @@
+# Ported from the original's games/MouseCheeseCats.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (real "MouseCheeseCats" (numSeeds 5) (length 17) (maxLength 20)).
 name: MouseCheeseCats
-summary: A mouse collects cheese while cats guard their baskets and chase it when it comes close.
+summary: A mouse eats cheese after cheese among ten cats that take turns chasing it and wandering.
 rules: |
-  Three cheeses lie on the floor at any time; touching one eats it (1
-  point) and a new one appears somewhere else, at least 6 m from the mouse.
-  Three cats (orange) start each by its own basket (brown rings): a cat runs
-  at the mouse whenever it is within 5 m, and otherwise walks back to the
-  nearest basket. The cats are slower than the mouse (2.5 m/s against
-  4 m/s) and turn more slowly. A cat touching the mouse catches it: the
-  mouse loses 3 points and starts again at a random place at least 8 m from
-  every cat (a second catch counts only a second later). The episode runs
-  the whole minute; the score is cheese eaten minus 3 per catch, and can be
-  negative. Round pillars stand on the floor. Cheese near a basket is
-  guarded: running straight for every cheese gets the mouse caught again
-  and again, and running from every cat that comes near leaves the cheese
-  uneaten; the best policy weighs how close the cheese is against how close
-  the cat is. `use` does nothing.
+  A 9x9 open arena. The mouse (the player) starts at the centre, ten cats 4
+  tiles from the centre in random directions, and one cheese lies on a random
+  free tile. The cats run the MouseCats cycle: five seconds chasing the mouse
+  (goto), five seconds wandering (a fresh random direction every frame), each
+  from a random point of the cycle; they are slower than the mouse (speed 0.8
+  against 1.0). A mouse touching the cheese eats it: +1, and a new cheese
+  appears on a random free tile. A cat touching the mouse does 1 damage, which
+  destroys the mouse and ends the episode. The mouse senses the nearest cheese
+  (`cheese`) and the nearest cat (`cat`); its search adds turn, raydist and
+  rundist.
+arena: [9, 9]
 frames: 3600
-seeds: 50
-arena: {size: [24, 24]}
-level:
-  - pillars: {count: [3, 6], radius: [0.5, 1.2], margin: 1.5}
-objects:
-  - name: mouse
-    shape: cylinder
-    radius: 0.4
-    height: 0.6
-    colour: "#8a8f99"
-    spawn: {away_from: {object: cat, distance: 8}}
-    character:
-      speed: 4.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        cat: {nearest: cat}
-        cheese: {nearest: cheese}
-      templates: [cat, cheese]
-  - name: basket
-    shape: cylinder
-    radius: 0.7
-    height: 0.1
-    colour: "#b5651d"
-    body: ghost
-    count: 3
-    spawn: {away_from: {object: basket, distance: 8}, clearance: 1.0}
-  - name: cat
-    shape: cylinder
-    radius: 0.5
-    height: 0.8
-    colour: "#e07b28"
-    count: 3
-    spawn: {near: {object: basket, distance: 1.5}, away_from: {object: cat, distance: 6}}
-    character:
-      speed: 2.5
-      turn_rate: 180
-      controller:
-        program: (if (< (distance self mouse) (x2 2.5)) (goto mouse) (goto basket))
-      sensors:
-        mouse: {nearest: mouse}
-        basket: {nearest: basket}
-  - name: cheese
-    shape: cylinder
-    radius: 0.3
-    height: 0.3
-    colour: "#f4d03f"
-    body: ghost
-    rays: true
-    count: 3
-    spawn: {away_from: {object: mouse, distance: 6}}
-events:
-  - on: contact
-    between: [mouse, cheese]
-    do:
-      - reward: 1
-      - respawn: b
-  - on: contact
-    between: [mouse, cat]
-    cooldown: 60
-    do:
-      - reward: -3
-      - respawn: a
-reward_per_frame: 3
-reference: >-
-  (if (< (distance self cat) (x2 2.5))
-      (if (< (x2 (distance self cheese)) (distance self cat))
-          (go (to cheese))
-          (if (< (gap (dir self)) 2.5)
-              (go (maxDirection (* (gap #0) (rundist #0 cat))))
-              (go (from cat))))
-      (go (to cheese)))
-trivial: "(goto cheese)"
+seeds: 5
+search: {length: 17, max_length: 20}
+player: Mouse
+templates:
+  Cheese:
+    shape: [cylinder, 0.3, 0.2]
+    color: "ffec27"
+    on_collision: "(if (Mouse #0) (seq (destroy self) (reward 1.0) (create Cheese)))"
+  Mouse:
+    shape: [sphere, 0.3]
+    color: "fff1e8"
+    on_collision: "(if (Cat #0) (damage self 1.0 #0))"
+    sensors:
+      cheese: "(closest self Cheese all)"
+      cat: "(closest self Cat all)"
+    functions: [turn, raydist, rundist]
+    patterns:
+      - "(== none cat)"
+      - "(== none cheese)"
+      - "(== cheese cat)"
+      - "(dir cheese)"
+    policy: "(if (< (rundist (dir self) Cat) (rundist (to cheese) Cheese)) (if (< constant (x2 (raydist (to cat)))) (go (maxDirection (rundist #0 Cat))) (go (from cheese))) (if (< constant (raydist (from cheese))) (goto cheese) (go (- (maxDirection (raydist #0)) (to cheese)))))"
+  Cat:
+    shape: [sphere, 0.4]
+    color: "ff6c24"
+    speed: 0.8
+    sensors:
+      prey: "(closest self Mouse all)"
+    let:
+      timer: "(uniform 0 600)"
+      chase: "true"
+    policy: |
+      (seq
+        (-= timer 1.0)
+        (if (< timer 0.0) (seq (= timer 300.0) (= chase (not chase))))
+        (if
+          (and chase (!= none prey)) (goto prey)
+          (go randomDirection)
+        )
+      )
+setup:
+  - "(position (create Mouse) 0 0)"
+  - "(for 10 (position (create Cat) (* 4 randomDirection)))"
+  - "(create Cheese)"
+policies:
+  reference: "(if (< (rundist (dir self) Cat) (rundist (to cheese) Cheese)) (if (< constant (x2 (raydist (to cat)))) (go (maxDirection (rundist #0 Cat))) (go (from cheese))) (if (< constant (raydist (from cheese))) (goto cheese) (go (- (maxDirection (raydist #0)) (to cheese)))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"
+    - "(if (< (raydist (left (dir cat))) (raydist (left (- (to cat) (dir self))))) (goto cheese) (go (right (maxDirection (raydist #0)))))"

@@ -1,49 +1,51 @@
+# Ported from the original's games/Pathfinding.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (search "Pathfinding" (numSeeds 5) (maxLength 20)).
 name: Pathfinding
-summary: A robot finds its way to goal after goal through a maze, seeing only by rays.
+summary: A robot reaches goal after goal among random walls.
 rules: |
-  The level is a maze of corridors (3 m wide, some loops). The goal (a yellow
-  marker that rays pass through: the robot knows where it is, not how to get
-  there) scores 1 when the robot touches it, and moves at once to a new place
-  at least 8 m away. The robot has no map: its only sense of the walls is its
-  rays. One minute, so a good policy chains several goals.
+  A 16x16 arena with twelve random wall segments four tiles long (scattered
+  walls, not a maze); every open region is joined to the others and the
+  pockets that cannot be joined are filled in. A goal (a template named
+  Cheese) and the robot (the player) start on random tiles. A robot touching
+  the goal scores 1 and the goal is replaced by a new one on a random free
+  tile, with no minimum distance. The episode always runs 3600 frames. The
+  robot senses the goal (`goal`, known through walls) and whether it sees it
+  (`s`); its search adds raydist and gap.
+arena: [16, 16]
 frames: 3600
 seeds: 5
-arena: {size: [24, 24]}
+search: {max_length: 20}
+player: Robot
 level:
-  - maze: {cells: [6, 6], wall: 0.3, loops: 0.4}
-objects:
-  - name: robot
-    shape: cylinder
-    radius: 0.5
-    height: 1.0
-    colour: "#3b6fd4"
-    character:
-      speed: 3.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        goal: {nearest: goal}
-  - name: goal
-    shape: cylinder
-    radius: 0.5
-    height: 0.2
-    colour: "#e8c21a"
-    body: ghost
-    rays: false
-    spawn: {away_from: {object: robot, distance: 6}}
-events:
-  - on: contact
-    between: [robot, goal]
-    do:
-      - reward: 1
-      - respawn: b
-reward_bound: {amount: 1, frames: 99}   # a new goal is >= 6 m away: 4.95 m at 3 m/s
-reference: >-
-  (if (< (distance self goal) (raydist (to goal)))
-      (goto goal)
-      (if (< (gap (dir self)) 2.5)
-          (go (right (dir self)))
-          (if (< (x2 2.5) (gap (left (dir self))))
-              (go (left (dir self)))
-              (go (dir self)))))
-trivial: "(goto goal)"
+  - for: 12
+    do: [{apply: [AAAA, WWWW]}]
+  - markov: [[AW/WA, AA/WA]]
+  - apply: [AA/AA, EE/EE]
+  - markov: [[EA, EE], [EWA, EEE]]
+  - par: [A, S]
+  - par: [E, A]
+templates:
+  Cheese:
+    shape: [cylinder, 0.5, 0.4]
+    color: "ffec27"
+  Robot:
+    shape: [cylinder, 0.5, 0.3]
+    color: "442434"
+    on_collision: "(if (Cheese #0) (seq (destroy #0) (reward 1.0) (create Cheese)))"
+    sensors:
+      goal: "(closest self Cheese all)"
+      s: "(sees self goal)"
+    functions: [raydist, gap]
+    patterns:
+      - "(== none goal)"
+      - "(dir goal)"
+    policy: "(go (dir self))"
+setup:
+  - "(create Cheese)"
+  - "(create Robot)"
+policies:
+  # provisional: the file's active policy is a placeholder; this is its commented-out one
+  reference: "(if (< constant (x2 (raydist (dir self)))) (goto goal) (if (< (distance self goal) (x2 (raydist (to goal)))) (goto goal) (go (maxDirection (* (raydist #0) (* (alignment #0 (to goal)) (alignment #0 (- (right (to goal)) (from goal)))))))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(if (< constant (x2 (raydist (dir self)))) (goto goal) (if (< (distance self goal) (x2 (raydist (to goal)))) (goto goal) (go (maxDirection (* (raydist #0) (* (alignment #0 (to goal)) (alignment #0 (- (right (to goal)) (from goal)))))))))"

@@ -1,89 +1,68 @@
+# Ported from the original's games/ProtectTheChild.lisp (mxgmn/BeyondTheGrid) and its
+# games.lisp entry: (search "ProtectTheChild" (numSeeds 50) (maxLength 23)).
 name: ProtectTheChild
-summary: Keep a wandering child fed while rivals race you for the food.
+summary: A parent keeps ten sweets away from a child who eats every sweet it reaches.
 rules: |
-  A child wanders slowly about a yard. Its health starts at 10 and drops by
-  1 every two seconds; every frame you score the child's current health
-  (0 to 10), so a well-kept child is worth up to 10 points a frame. Food
-  appears at random places (one every 1.5 s, at most 6 at a time). Touching
-  free food while holding nothing picks it up; touching the child while
-  holding food feeds it: +3 health, at most 10. Two rivals run for the food
-  too and eat whatever they reach. Early on every policy scores about the
-  same, since the child starts healthy; the difference builds up through
-  the minute and shows mostly at the end.
+  A 12x12 open arena holding a child, the parent (the player) and ten
+  sweets, each on a random tile. The child is slow (speed 0.333) and always
+  walks to its nearest free sweet; a child touching a free sweet eats it (the
+  sweet is destroyed). A parent touching a sweet picks it up if its hands are
+  empty; a held sweet is invisible to the child, and `use` drops it where the
+  parent stands. Sweets and the parent are passable: nothing collides with
+  them. Every frame the score goes up by the number of sweets still in
+  existence (held ones included), 36000 at most. The episode always runs
+  3600 frames. The parent senses the child (`child`), the sweet nearest to
+  the child (`sweet`) and whether its hands are empty (`empty`); its search
+  adds no functions.
+arena: [12, 12]
 frames: 3600
 seeds: 50
-arena: {size: [20, 20]}
-level:
-  - boxes: {count: [2, 4], size: [[1, 2.5], [1, 2.5]], margin: 2.0}
-vars: {health: 10}
-objects:
-  - name: guardian
-    shape: cylinder
-    radius: 0.45
-    height: 1.0
-    colour: "#2e86c1"
-    character:
-      speed: 3.5
-      turn_rate: 270
-      controller: policy
-      sensors:
-        food: {nearest: food, free: true}
-        child: {nearest: child}
-        rival: {nearest: rival}
-        empty: {empty: true}
-        health: {var: health}
-  - name: child
-    shape: cylinder
-    radius: 0.35
-    height: 0.7
-    colour: "#f1948a"
-    spawn: {away_from: {object: guardian, distance: 4}}
-    character:
-      speed: 1.2
-      turn_rate: 180
-      controller: {builtin: wander, turn_every: [60, 180], avoid: 1.5}
-  - name: rival
-    shape: cylinder
-    radius: 0.45
-    height: 1.0
-    colour: "#7d3c98"
-    count: 2
-    spawn: {away_from: {object: guardian, distance: 5}}
-    character:
-      speed: 2.5
-      turn_rate: 180
-      controller: {program: "(goto food)"}
-      sensors:
-        food: {nearest: food, free: true}
-  - name: food
-    shape: cylinder
-    radius: 0.3
-    height: 0.3
-    colour: "#27ae60"
-    body: ghost
-    rays: true
-    count: 3
-    pool: 6
-events:
-  - on: contact
-    between: [guardian, food]
-    if: [{holding: {who: a, what: nothing}}]
-    do: [{pickup: {who: a, item: b}}]
-  - on: contact
-    between: [rival, food]
-    do: [{despawn: b}]
-  - on: contact
-    between: [guardian, child]
-    if: [{holding: {who: a, what: food}}]
-    do: [{consume: a}, {add: {var: health, amount: 3, max: 10}}]
-  - on: frame
-    every: 120
-    do: [{add: {var: health, amount: -1, min: 0}}]
-  - on: frame
-    every: 90
-    do: [{spawn: food}]
-  - on: frame
-    do: [{reward: {var: health}}]
-reward_per_frame: 10
-reference: "(if empty (goto food) (goto child))"
-trivial: "(goto child)"
+search: {max_length: 23}
+player: Parent
+templates:
+  Sweet:
+    shape: [cylinder, 0.3, 0.2]
+    color: "fff1e8"
+    passable: true
+    on_collision: |
+      (if
+        (Child #0) (destroy self)
+        (Parent #0) (putOn self #0)
+      )
+  Child:
+    shape: [sphere, 0.5]
+    color: "065ab5"
+    speed: 0.333
+    sensors:
+      sweet: "(closest self Sweet all)"
+    policy: "(goto sweet)"
+  Parent:
+    shape: [capsule, 0.5, 1.6]
+    color: "ab5236"
+    passable: true
+    on_use: "drop"
+    sensors:
+      child: "(closest self Child all)"
+      sweet: "(closest child Sweet all)"
+      empty: "(== none equipped)"
+    patterns:
+      - "(== none sweet)"
+      - "(== none child)"
+      - "(== child sweet)"
+      - "(dir sweet)"
+    policy: "(go (dir self))"
+on_frame: "(reward (amount Sweet))"
+setup:
+  - "(create Child)"
+  - "(create Parent)"
+  - "(for 10 (create Sweet))"
+policies:
+  # provisional: the file's active policy is a placeholder; this is the first of its
+  # commented-out ones (the lead re-picks once the engine scores them)
+  reference: "(if empty (goto sweet) (if (< (distance self child) (distance child sweet)) (if (< (distance self sweet) (distance child sweet)) (go (from sweet)) (go (right (to sweet)))) use))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(if empty (goto sweet) (if (< (distance self child) (distance child sweet)) (if (< (distance self sweet) (distance child sweet)) (go (from sweet)) (go (right (to sweet)))) use))"
+    - "(if empty (goto sweet) (if (< (distance self child) (distance child sweet)) (go (- (right (to sweet)) (dir self))) use))"
+    - "(if empty (goto sweet) (< constant (distance self child)) use (go (from child)))"
+    - "(if empty (go (- (dir self) (from sweet))) (if (< (distance self child) (distance child sweet)) (go (- (left (dir self)) (to sweet))) use))"

@@ -1,54 +1,54 @@
+# Ported from the original's games/Seek.lisp (mxgmn/BeyondTheGrid) and its games.lisp
+# entry: (real "Seek" (numSeeds 50) (length 14) (maxLength 19)).
 name: Seek
-summary: A robot searches an open maze for a wandering target it sees only in line of sight.
+summary: A robot searches random walls for a hidden goal it can only see, again and again.
 rules: |
-  The level is an open maze: the walls of a 5 x 5 maze of 4.8 m cells, with
-  many of them knocked out, so long walls hide one part of the floor from
-  another. The target (orange) wanders slowly (1 m/s), holding a heading for
-  one to three seconds and turning away from walls. The robot does not know
-  where the target is: its sensor `target` names the target only while a ray
-  from the robot reaches it (nothing in between), and is none otherwise; its
-  sense of the walls is its rays. Touching the target finds it: 1 point, and
-  the target moves at once to a new place at least 10 m away. One minute, so
-  a good policy sweeps the maze without getting stuck in a corner or a loop,
-  and chains several finds. Waiting for the target to come into view finds
-  almost nothing. `use` does nothing.
+  A 16x16 arena with eighteen random wall segments four tiles long, seven
+  holes punched in them; every open region is joined to the others and the
+  pockets that cannot be joined are filled in. A static goal (a template
+  named Cheese) and the robot (the player) start on random tiles. The robot
+  marks every tile it passes over as visited ("E"). A robot touching the goal
+  scores 1, the goal is replaced by a new one on a random free tile, and
+  every visited mark is cleared. The episode always runs 3600 frames. The
+  robot senses the nearest goal it can see (`goal`, none when out of sight);
+  its search adds tile (true where the tile at self + v is visited since the
+  last find), raydist and gap.
+arena: [16, 16]
 frames: 3600
-seeds: 5
-arena: {size: [24, 24]}
+seeds: 50
+search: {length: 14, max_length: 19}
+player: Robot
 level:
-  - maze: {cells: [5, 5], wall: 0.3, loops: 0.4}
-objects:
-  - name: robot
-    shape: cylinder
-    radius: 0.4
-    height: 0.8
-    colour: "#3b6fd4"
-    character:
-      speed: 3.0
-      turn_rate: 270
-      controller: policy
-      sensors:
-        target: {nearest: target, visible: true}
-  - name: target
-    shape: sphere
-    radius: 0.45
-    colour: "#f09a1a"
-    spawn: {away_from: {object: robot, distance: 10}}
-    character:
-      speed: 1.0
-      turn_rate: 180
-      controller: {builtin: wander, turn_every: [60, 180], avoid: 1.5}
-events:
-  - on: contact
-    between: [robot, target]
-    do:
-      - reward: 1
-      - respawn: b
-reward_per_frame: 1
-reference: >-
-  (if (== target none)
-      (if (< (gap (dir self)) 2.5)
-          (go (right (dir self)))
-          (go (dir self)))
-      (go (to target)))
-trivial: "(goto target)"
+  - for: 18
+    do: [{apply: [AAAA/AAAA, AAAA/WWWW]}]
+  - for: 7
+    do: [{apply: [WWW, WAW]}]
+  - markov: [[AW/WA, AA/WA]]
+  - apply: [AA, EE]
+  - markov: [[EA, EE], [EWA, EEE]]
+  - par: [A, S]
+  - par: [E, A]
+templates:
+  Cheese:
+    shape: [cylinder, 0.5, 0.4]
+    color: "ffec27"
+  Robot:
+    shape: [cylinder, 0.5, 0.3]
+    color: "442434"
+    on_frame: '(changeTileTo "E")'
+    on_collision: '(if (Cheese #0) (seq (destroy #0) (reward 1.0) (create Cheese) (par "E" "G")))'
+    sensors:
+      goal: {expr: "(closest self Cheese allVisible)", visual: true}
+    functions: [tile, raydist, gap]
+    patterns:
+      - "(dir goal)"
+    policy: "(if (tile (to goal)) (go (- (maxDirection (gap #0)) (maxDirection (* (raydist #0) (gap (left (- (to goal) #0))))))) (goto goal))"
+setup:
+  - "(create Cheese)"
+  - "(create Robot)"
+policies:
+  reference: "(if (tile (to goal)) (go (- (maxDirection (gap #0)) (maxDirection (* (raydist #0) (gap (left (- (to goal) #0))))))) (goto goal))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"
+    - "(if (== none goal) (go (maxDirection (gap #0))) (go (to goal)))"

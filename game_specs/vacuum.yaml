@@ -1,35 +1,42 @@
+# Ported from the original's games/Vacuum.lisp (mxgmn/BeyondTheGrid) and its games.lisp
+# entry: (real "Vacuum" (numSeeds 50) (length 20) (maxLength 29)).
 name: Vacuum
-summary: A robot vacuum cleans as much floor as it can in a furnished flat with cul-de-sacs.
+summary: A robot vacuum cleans as much of the floor as it can among random walls, without knowing where it has been.
 rules: |
-  The flat is four rooms joined by doors, each with a few pieces of
-  furniture that leave narrow corners and dead ends. Every floor tile
-  (1 m) starts dirty; when the vacuum's centre passes over a dirty tile it
-  is cleaned: 1 point each. The vacuum is slow and turns slowly, so time
-  lost pushing into furniture, or circling in a room already clean, costs
-  points; a good policy leaves a room through its door and covers the
-  next. `(tile v)` tells whether the floor under self + v is still dirty.
-  One minute.
+  A 12x12 floor with seven random wall segments four tiles long, four holes
+  punched in them; every open region is joined to the others and the pockets
+  that cannot be joined are filled in (the same generator as Lawnmower's).
+  The robot (the player) starts on a random tile. Every frame it changes the
+  tile under its centre to "E" (cleaned); each tile cleaned for the first
+  time scores 1. The episode always runs 3600 frames. The robot has no
+  sensors and, unlike the lawnmower, no `tile`: its search adds raydist only,
+  so it cleans by wall-following.
+arena: [12, 12]
 frames: 3600
 seeds: 50
-arena: {size: [16, 12]}
+search: {length: 20, max_length: 29}
+player: Robot
 level:
-  - rooms: {rooms: [2, 2], door: 1.8, wall: 0.25, furniture: [1, 3], furniture_size: [[0.8, 2.4], [0.6, 1.6]]}
-tiles: {cell: 1.0, cleared_by: vacuum, reward: 1}
-objects:
-  - name: vacuum
-    shape: cylinder
-    radius: 0.35
-    height: 0.3
-    colour: "#2e86c1"
-    character:
-      speed: 2.0
-      turn_rate: 150
-      controller: policy
-reward_per_frame: 1
-reference: >-
-  (if (< (gap (dir self)) 2.5)
-      (go (left (dir self)))
-      (if (tile (dir self))
-          (go (dir self))
-          (if (tile (left (dir self))) (go (left (dir self))) (go (right (dir self))))))
-trivial: "(go (dir self))"
+  - for: 7
+    do: [{apply: [AAAA/AAAA, AAAA/WWWW]}]
+  - for: 4
+    do: [{apply: [WWW, WAW]}]
+  - markov: [[AW/WA, AA/WA]]
+  - apply: [AA/AA, EE/EE]
+  - markov: [[EA, EE], [EWA, EEE]]
+  - par: [A, S]
+  - par: [E, A]
+templates:
+  Robot:
+    shape: [cylinder, 0.5, 0.3]
+    color: "ff6c24"
+    functions: [raydist]
+    on_frame: '(if (changeTileTo "E") (reward 1.0))'
+    policy: "(if (< (x2 constant) (raydist (dir self))) (go (- (left (dir self)) (maxDirection (* (raydist (left (- #0 (dir self)))) (raydist (left (- (dir self) #0))))))) (go (- (maxDirection (* (raydist #0) (* (alignment #0 (left (dir self))) (raydist (left (- (dir self) #0)))))) (dir self))))"
+setup:
+  - "(create Robot)"
+policies:
+  reference: "(if (< (x2 constant) (raydist (dir self))) (go (- (left (dir self)) (maxDirection (* (raydist (left (- #0 (dir self)))) (raydist (left (- (dir self) #0))))))) (go (- (maxDirection (* (raydist #0) (* (alignment #0 (left (dir self))) (raydist (left (- (dir self) #0)))))) (dir self))))"
+  trivial: "(go (dir self))"
+  original_alternatives:
+    - "(go (dir self))"

@@ -1,268 +1,220 @@
-"""Bottom-up enumeration of well-typed expressions by size (paper section 5.1).
+"""Bottom-up enumeration by size, exactly as the original's `Store` (Store.cs).
 
-The grammar is read from the DSL's table (`Signature.rules()`), plus the
-game's sensors and templates; nothing of it is copied here. The bank holds,
-for each (type, open) and each size, the expressions kept so far; `open`
-marks expressions that mention the lambda variable `#0` and so may only stand
-inside a binder's (maxDirection's) argument. Size n is built from the banks of
-sizes below n only: each size's new expressions are combined with what came
-before, and nothing is ever rebuilt.
+* Length 1: the grammar's argument-less entries, in grammar order.
+* Length L = 2, 3, ...: for each operator in grammar order, for each
+  composition of L-1 into its arity's parts in the original's
+  `Helper.Partitions` order (lexicographic: [1,3], [2,2], [3,1]), an
+  odometer over the children's bags `bags[type][length]` with the last child
+  varying fastest.
+* A node enters its bag only if the matcher accepts it, and then gets the
+  next global id; ids in creation order are the canonical order the
+  antipatterns' `ch0 < ch1` rules use. The store never builds a tree twice,
+  so two ids are equal exactly when their trees are.
+* `free` is the original's `dbtype`: whether the node mentions #0 outside a
+  binder. `#0` is free; a binder (maxDirection) is not; any other node is
+  free when a child is.
+* Candidates are the goal-type (action) nodes, by length, in creation order.
 
-Order (deterministic in every process, so that any worker count tests the
-same candidates in the same order): sizes ascending; within a size the goal
-type (actions) first, so candidates flow before the rest of the size's bank
-is built; then the grammar's rule order, sensors in their declared order; for
-a rule, its argument sizes in lexicographic order, then closed before open
-arguments, then the children in bank order.
-
-With a size bound, an expression is only built if a goal expression within
-the bound could contain it (for each type the least extra size needed to
-reach the goal type is computed from the grammar); at the bound itself that
-leaves the goal type alone.
+Size is the node count. Generation is lazy: `actions()` builds one length at
+a time and yields each action the moment it is made, so a search can start
+scoring before a length is complete. With a length bound, a node is only
+built if an action within the bound could contain it (the grammar's
+`overheads`): that leaves out nodes no candidate can use and changes neither
+the candidates nor their order (ids keep their relative order).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
 from itertools import product
 from typing import Iterator
 
-from dsl.grammar import LAMBDA_VAR, Rule
-from dsl.signature import Signature
-from dsl.syntax import Node
-from dsl.types import Type
-
-INF = float("inf")
+from dsl.syntax import Node, to_text
 
 
-@dataclass(frozen=True)
-class Grammar:
-    """What the enumerator enumerates: constructs (terminals among them),
-    named leaves (sensors, templates) and the goal type."""
-    rules: tuple[Rule, ...]
-    leaves: tuple[tuple[str, Type], ...] = ()
-    goal: Type = Type.ACTION
-
-    @classmethod
-    def of(cls, sig: Signature, goal: Type = Type.ACTION) -> "Grammar":
-        leaves = tuple(sig.sensors.items()) + tuple((t, Type.TEMPLATE) for t in sig.templates)
-        return cls(tuple(sig.rules()), leaves, goal)
-
-    @cached_property
-    def compound(self) -> tuple[Rule, ...]:
-        return tuple(r for r in self.rules if r.args)
-
-    @cached_property
-    def types(self) -> frozenset:
-        """Every type a construct or leaf takes or gives."""
-        types = {r.ret for r in self.rules} | {t for _, t in self.leaves}
-        return frozenset(types | {t for r in self.rules for t in r.args})
-
-    def lambda_types(self) -> frozenset:
-        """Types an expression inside a binder's argument can have: the binders'
-        argument types, and the argument types of anything that builds them."""
-        out = {t for r in self.rules if r.binds for t in r.args}
-        changed = True
-        while changed:
-            changed = False
-            for r in self.rules:
-                if not r.binds and r.ret in out:
-                    for t in r.args:
-                        if t not in out:
-                            out.add(t)
-                            changed = True
-        return frozenset(out)
-
-    def min_sizes(self) -> dict:
-        """The smallest size of an expression of each type."""
-        best: dict = {}
-        for name, t in self.leaves:
-            best[t] = 1
-        for r in self.rules:
-            if not r.args:
-                best[r.ret] = 1
-        changed = True
-        while changed:
-            changed = False
-            for r in self.compound:
-                if all(t in best for t in r.args):
-                    s = 1 + sum(best[t] for t in r.args)
-                    if s < best.get(r.ret, INF):
-                        best[r.ret] = s
-                        changed = True
-        return best
-
-    def overheads(self) -> dict:
-        """For each type, the least size a goal expression must add around an
-        expression of that type to contain it (INF if none can)."""
-        mins = self.min_sizes()
-        over = {self.goal: 0}
-        changed = True
-        while changed:
-            changed = False
-            for r in self.compound:
-                if r.ret not in over:
-                    continue
-                for i, t in enumerate(r.args):
-                    rest = sum(mins.get(u, INF) for j, u in enumerate(r.args) if j != i)
-                    o = over[r.ret] + 1 + rest
-                    if o < over.get(t, INF):
-                        over[t] = o
-                        changed = True
-        return over
+class Halted(Exception):
+    """Raised inside a level when `Store.stop` is set (a search ending while
+    its enumeration thread runs)."""
 
 
-def compositions(total: int, k: int) -> Iterator[tuple[int, ...]]:
-    """Ordered splits of `total` into k positive parts, lexicographic."""
+def partitions(total: int, k: int) -> list[tuple[int, ...]]:
+    """The compositions of `total` into k positive parts, in the original's
+    `Helper.Partitions` order (divider positions ascending, which is
+    lexicographic order of the parts); [] when total < k."""
+    if k <= 0:
+        raise ValueError(f"wrong k = {k}")
+    if total < k:
+        return []
     if k == 1:
-        if total >= 1:
-            yield (total,)
-        return
+        return [(total,)]
+    out = []
     for first in range(1, total - k + 2):
-        for rest in compositions(total - first, k - 1):
-            yield (first,) + rest
+        for rest in partitions(total - first, k - 1):
+            out.append((first,) + rest)
+    return out
 
 
-class Enumerator:
-    """Builds the bank size by size and yields the goal-type candidates.
+class Store:
+    """The shared node array and the bags (the original's `Expression.nodes`
+    and `Store.bags`). Node i: `ent[i]` (grammar entry), `key[i]`, `ch[i]`
+    (children ids), `length[i]`, `free[i]`, `mask[i]` (bit set of the
+    entries it contains)."""
 
-    `antipatterns` (an `AntipatternSet` or None) is consulted for every new
-    expression; matches are never added to the bank. Counts: `built[size]`
-    (kept, all types), `goal_built[size]`, and the set's own prune counts.
-    """
-
-    def __init__(self, grammar: Grammar, antipatterns=None):
+    def __init__(self, grammar, matcher=None, max_length: int | None = None, bound: bool = True):
         self.g = grammar
-        self.ap = antipatterns
-        self.lam = grammar.lambda_types()
-        self.over = grammar.overheads()
-        self.types = sorted(grammar.types, key=lambda t: (t is not grammar.goal, t.value))
-        self.bank: dict[tuple[Type, bool], list[list[Node]]] = {
-            (t, o): [[]] for t in self.types for o in (False, True)}
-        self.size = 0              # sizes complete in the bank
-        self.current = 0           # the size being built (== size between levels)
-        self.bound: int | None = None
-        self.built: list[int] = [0]
-        self.goal_built: list[int] = [0]
-        self.considered = 0        # expressions formed (kept or pruned)
+        self.matcher = matcher
+        self.max_length = max_length
+        self.entries = grammar.entries
+        self.ekeys = [e.key for e in grammar.entries]
+        self.bit = {e.key: 1 << i for i, e in enumerate(grammar.entries)}
+        self.ent: list[int] = []
+        self.key: list[str] = []
+        self.ch: list[tuple] = []
+        self.length: list[int] = []
+        self.free: list[bool] = []
+        self.mask: list[int] = []
+        self.bags = {t: [[]] for t in grammar.types}
+        self.size = 0                  # lengths complete
+        self.current = 0               # the length being built
+        self.considered = 0            # nodes formed (kept or not)
+        self.built = [0]               # kept per length, all types
+        self.goal_built = [0]          # kept per length, goal type
+        self._skip: dict[int, frozenset] = {}
+        if bound and max_length is not None:
+            over = grammar.overheads()
+            for n in range(1, max_length + 1):
+                self._skip[n] = frozenset(t for t in grammar.types
+                                          if t not in over or n + over[t] > max_length)
+        self._nodes: dict[int, Node] = {}
+        self.stop = False              # set from another thread to end a level early (Halted)
 
-    # --- the bank ------------------------------------------------------------
-    def _level(self, n: int, max_size: int | None) -> Iterator[Node]:
-        """Build size n into the bank; yield its closed goal-type expressions."""
-        g, bank, ap, lam = self.g, self.bank, self.ap, self.lam
+    # --- queries the antipatterns use ---------------------------------------------
+    def has(self, i: int, key: str) -> bool:
+        """Whether node i contains an entry `key` (itself included)."""
+        return bool(self.mask[i] & self.bit.get(key, 0))
+
+    def contains(self, a: int, b: int) -> bool:
+        """Whether tree b is a subtree of tree a (a itself included)."""
+        if a == b:
+            return True
+        if self.length[a] <= self.length[b] or self.mask[b] & ~self.mask[a]:
+            return False
+        for c in self.ch[a]:
+            if self.contains(c, b):
+                return True
+        return False
+
+    def contains_factor(self, a: int, cond: int) -> bool:
+        """The original's ContainsAnyAndFactor: a contains cond or, for an
+        `and` condition, any of its conjuncts."""
+        if self.key[cond] == "and":
+            return any(self.contains_factor(a, c) for c in self.ch[cond])
+        return self.contains(a, cond)
+
+    def equal_tree(self, ch: tuple, tree) -> bool:
+        """Whether children `ch` equal the children of pattern `tree`."""
+        kids = tree[1]
+        if len(kids) != len(ch):
+            return False
+        for c, t in zip(ch, kids):
+            if self.key[c] != t[0] or not self.equal_tree(self.ch[c], t):
+                return False
+        return True
+
+    # --- building ---------------------------------------------------------------------
+    def _add(self, entry: int, ch: tuple, length: int, free: bool, mask: int) -> int | None:
+        if self.stop:
+            raise Halted
+        self.considered += 1
+        m = self.matcher
+        if m is not None and m.reject(self, entry, ch, free, length) is not None:
+            return None
+        i = len(self.key)
+        self.ent.append(entry)
+        self.key.append(self.ekeys[entry])
+        self.ch.append(ch)
+        self.length.append(length)
+        self.free.append(free)
+        self.mask.append(mask)
+        self.bags[self.entries[entry].ret][length].append(i)
+        return i
+
+    def level(self, n: int) -> Iterator[int]:
+        """Build length n (n = size + 1); yield each goal-type node as it is made."""
+        if n != self.size + 1:
+            raise ValueError(f"length {n} built out of order (next is {self.size + 1})")
+        g, bags = self.g, self.bags
         goal = g.goal
-        for key in bank:
-            bank[key].append([])
+        for bag in bags.values():
+            bag.append([])
         self.current = n
-        kept = goal_kept = 0
-        check = ap.check if ap is not None else None
-        for t in self.types:
-            if max_size is not None and n + self.over.get(t, INF) > max_size:
-                continue
-            if n == 1:
-                leaves = [(r.name, r.name == LAMBDA_VAR) for r in g.rules if not r.args and r.ret is t]
-                leaves += [(name, False) for name, lt in g.leaves if lt is t]
-                for name, is_open in leaves:
-                    if is_open and t not in lam:
-                        continue
-                    node = Node(name)
-                    self.considered += 1
-                    if check is not None and check(node) is not None:
-                        continue
-                    bank[(t, is_open)][1].append(node)
-                    kept += 1
-                    if t is goal and not is_open:
-                        goal_kept += 1
-                        yield node
-                continue
-            for r in g.compound:
-                if r.ret is not t:
+        skip = self._skip.get(n, frozenset())
+        before, goal_before = len(self.key), len(bags[goal][n]) if goal in bags else 0
+        if n == 1:
+            for ei in g.constants:
+                e = self.entries[ei]
+                if e.ret in skip:
                     continue
-                k = r.arity
-                for parts in compositions(n - 1, k):
-                    slots = []
-                    for at, s in zip(r.args, parts):
-                        slots.append((bank[(at, False)][s], bank[(at, True)][s] if at in lam else ()))
-                    for variant in product((False, True), repeat=k):
-                        lists = [sl[v] for sl, v in zip(slots, variant)]
-                        if not all(lists):
-                            continue
-                        is_open = (not r.binds) and any(variant)
-                        if is_open and t not in lam:
-                            continue
-                        out = bank[(t, is_open)][n]
-                        yields = t is goal and not is_open
-                        name = r.name
-                        for args in product(*lists):
-                            node = Node(name, args)
-                            self.considered += 1
-                            if check is not None and check(node) is not None:
-                                continue
-                            out.append(node)
-                            kept += 1
-                            if yields:
-                                goal_kept += 1
-                                yield node
-        self.built.append(kept)
-        self.goal_built.append(goal_kept)
+                i = self._add(ei, (), 1, e.name == "#0", 1 << ei)
+                if i is not None and e.ret is goal:
+                    yield i
+        else:
+            free_l, mask_l = self.free, self.mask
+            for ei in g.operators:
+                e = self.entries[ei]
+                if e.ret in skip:
+                    continue
+                binds = e.binds
+                ebit = 1 << ei
+                yields = e.ret is goal
+                for parts in partitions(n - 1, e.arity):
+                    lists = [bags[t][p] for t, p in zip(e.args, parts)]
+                    if not all(lists):
+                        continue
+                    for ch in product(*lists):
+                        mask = ebit
+                        free = False
+                        for c in ch:
+                            mask |= mask_l[c]
+                            if free_l[c]:
+                                free = True
+                        if binds:
+                            free = False
+                        i = self._add(ei, ch, n, free, mask)
+                        if i is not None and yields:
+                            yield i
+        self.built.append(len(self.key) - before)
+        self.goal_built.append((len(bags[goal][n]) if goal in bags else 0) - goal_before)
         self.size = n
 
-    def candidates(self, max_size: int | None = None) -> Iterator[Node]:
-        """Closed goal-type expressions, by size, up to `max_size` (None: no end)."""
-        if self.size and self.bound != max_size:
-            # a bounded level leaves out what the bound makes useless
-            raise ValueError("an enumerator resumes only with the size bound it started with")
-        self.bound = max_size
-        n = self.size + 1
-        while max_size is None or n <= max_size:
-            yield from self._level(n, max_size)
-            n += 1
-
-    def build(self, max_size: int) -> "Enumerator":
-        """Fill the bank completely up to `max_size` (every type at every size)."""
-        if self.size and self.bound is not None:
-            raise ValueError("an enumerator resumes only with the size bound it started with")
-        for n in range(self.size + 1, max_size + 1):
-            for _ in self._level(n, None):
+    def build(self, max_length: int) -> "Store":
+        """Every length up to `max_length`, completely."""
+        for n in range(self.size + 1, max_length + 1):
+            for _ in self.level(n):
                 pass
         return self
 
-    def count(self, t: Type, size: int, open_: bool = False) -> int:
-        lst = self.bank[(t, open_)]
-        return len(lst[size]) if size < len(lst) else 0
+    def actions(self, max_length: int | None = None) -> Iterator[int]:
+        """Goal-type nodes by length (the original's flattened bags[TUPLE]),
+        building lengths as they are needed; `max_length` None: no end."""
+        end = max_length if max_length is not None else self.max_length
+        while end is None or self.size < end:
+            yield from self.level(self.size + 1)
+
+    def count(self, t, length: int) -> int:
+        bags = self.bags.get(t)
+        return len(bags[length]) if bags is not None and length < len(bags) else 0
+
+    # --- reading nodes back ------------------------------------------------------------------
+    def node(self, i: int) -> Node:
+        """Node i as a DSL tree (shared subtrees are shared)."""
+        got = self._nodes.get(i)
+        if got is None:
+            got = Node(self.entries[self.ent[i]].name, tuple(self.node(c) for c in self.ch[i]))
+            if self.length[i] <= 3:            # small trees are reused everywhere
+                self._nodes[i] = got
+        return got
+
+    def text(self, i: int) -> str:
+        return to_text(self.node(i))
 
 
-def count_expressions(grammar: Grammar, max_size: int) -> dict:
-    """How many well-typed expressions of each (type, open) and size exist
-    with no antipatterns, by the same construction counted instead of built
-    (the "without antipatterns" column; feasible far beyond what can be
-    enumerated). Returns {(type, open): [count at size 0, 1, ...]}."""
-    lam = grammar.lambda_types()
-    counts = {(t, o): [0] * (max_size + 1) for t in grammar.types for o in (False, True)}
-    for r in grammar.rules:
-        if not r.args:
-            is_open = r.name == LAMBDA_VAR
-            if not is_open or r.ret in lam:
-                counts[(r.ret, is_open)][1] += 1
-    for _name, t in grammar.leaves:
-        counts[(t, False)][1] += 1
-    for n in range(2, max_size + 1):
-        for r in grammar.compound:
-            k = r.arity
-            for parts in compositions(n - 1, k):
-                for variant in product((False, True), repeat=k):
-                    if any(v and at not in lam for at, v in zip(r.args, variant)):
-                        continue
-                    is_open = (not r.binds) and any(variant)
-                    if is_open and r.ret not in lam:
-                        continue
-                    c = 1
-                    for at, s, v in zip(r.args, parts, variant):
-                        c *= counts[(at, v)][s]
-                        if not c:
-                            break
-                    counts[(r.ret, is_open)][n] += c
-    return counts
-
-
-__all__ = ["Enumerator", "Grammar", "compositions", "count_expressions"]
+__all__ = ["Halted", "Store", "partitions"]

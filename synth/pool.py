@@ -10,6 +10,9 @@ its worlds for every task.
 * `ForkPool`: one forked process per worker, fed through queues.
 * `RayPool`: one Ray actor per worker, on a local Ray instance started here
   or on an existing cluster (`address`); needs the `cluster` extra.
+
+`game_factory(spec_source, spec_file) -> game` builds each worker's game
+(default: the engine's `Game`); for Ray it must be importable by name.
 """
 from __future__ import annotations
 
@@ -27,9 +30,9 @@ class PoolError(RuntimeError):
 
 
 class SerialPool:
-    def __init__(self, spec_source: str, spec_file: str, bound_stop: bool = True):
+    def __init__(self, spec_source: str, spec_file: str, game_factory=None):
         self.workers = 1
-        self.evaluator = Evaluator(spec_source, spec_file, bound_stop)
+        self.evaluator = Evaluator(spec_source, spec_file, game_factory)
         self._tasks: deque[Rollout] = deque()
 
     def submit(self, task: Rollout):
@@ -48,11 +51,11 @@ class SerialPool:
         self.evaluator.close()
 
 
-def _fork_worker(spec_source, spec_file, bound_stop, tasks, results):
+def _fork_worker(spec_source, spec_file, game_factory, tasks, results):
     # Ctrl-C is the parent's to handle: it ends the search and then the workers
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid()
-    ev = Evaluator(spec_source, spec_file, bound_stop)
+    ev = Evaluator(spec_source, spec_file, game_factory)
     while True:
         try:
             task = tasks.get(timeout=1.0)
@@ -67,7 +70,7 @@ def _fork_worker(spec_source, spec_file, bound_stop, tasks, results):
 
 
 class ForkPool:
-    def __init__(self, spec_source: str, spec_file: str, workers: int, bound_stop: bool = True):
+    def __init__(self, spec_source: str, spec_file: str, workers: int, game_factory=None):
         if workers < 1:
             raise ValueError("a fork pool needs at least one worker")
         ctx = mp.get_context("fork")
@@ -76,7 +79,7 @@ class ForkPool:
         self._results = ctx.Queue()
         self._pending = 0
         self._procs = [ctx.Process(target=_fork_worker, daemon=True, name=f"synth-worker-{i}",
-                                   args=(spec_source, spec_file, bound_stop, self._tasks, self._results))
+                                   args=(spec_source, spec_file, game_factory, self._tasks, self._results))
                        for i in range(workers)]
         for p in self._procs:
             p.start()
@@ -118,15 +121,15 @@ class ForkPool:
 class _RayWorker:
     """A Ray actor: one Evaluator in its own process."""
 
-    def __init__(self, spec_source, spec_file, bound_stop):
-        self.ev = Evaluator(spec_source, spec_file, bound_stop)
+    def __init__(self, spec_source, spec_file, game_factory):
+        self.ev = Evaluator(spec_source, spec_file, game_factory)
 
     def rollout(self, task):
         return self.ev.rollout(task)
 
 
 class RayPool:
-    def __init__(self, spec_source: str, spec_file: str, workers: int, bound_stop: bool = True,
+    def __init__(self, spec_source: str, spec_file: str, workers: int, game_factory=None,
                  address: str | None = None):
         try:
             import ray
@@ -147,7 +150,7 @@ class RayPool:
                 kw.update(address=address)
             ray.init(**kw)
         actor = ray.remote(num_cpus=1)(_RayWorker)
-        self._actors = [actor.remote(spec_source, spec_file, bound_stop) for _ in range(workers)]
+        self._actors = [actor.remote(spec_source, spec_file, game_factory) for _ in range(workers)]
         self._load = [0] * workers
         self._inflight: dict = {}
 
@@ -191,16 +194,16 @@ def _pythonpath() -> str:
 BACKENDS = ("local", "ray", "serial")
 
 
-def make_pool(backend: str, spec_source: str, spec_file: str, workers: int, bound_stop: bool = True,
+def make_pool(backend: str, spec_source: str, spec_file: str, workers: int, game_factory=None,
               address: str | None = None):
     """A pool of `workers` for `backend`: local (forked processes; 0 workers
     means in-process), ray, or serial (in-process)."""
     if backend == "serial" or (backend == "local" and workers == 0):
-        return SerialPool(spec_source, spec_file, bound_stop)
+        return SerialPool(spec_source, spec_file, game_factory)
     if backend == "local":
-        return ForkPool(spec_source, spec_file, workers, bound_stop)
+        return ForkPool(spec_source, spec_file, workers, game_factory)
     if backend == "ray":
-        return RayPool(spec_source, spec_file, workers, bound_stop, address)
+        return RayPool(spec_source, spec_file, workers, game_factory, address)
     raise ValueError(f"unknown backend '{backend}' (one of {', '.join(BACKENDS)})")
 
 

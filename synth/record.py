@@ -1,13 +1,14 @@
 """What a search leaves in its output directory, and its progress lines.
 
-    history.jsonl   one JSON object a line: start, every new best, periodic
-                    snapshots, errors, end (written and flushed as they come,
-                    so an interrupted search leaves everything so far)
+    history.jsonl   one JSON object a line: start, the baseline, every new
+                    best, periodic snapshots, errors, end (written and flushed
+                    as they come, so an interrupted search leaves everything)
     best.dsl        the best program so far (rewritten on every new best)
-    summary.json    the result: best, its scores on the search and held-out
-                    seeds, counters, timing, expressions per size
+    summary.json    the result: best, baseline, discoveries, best per length,
+                    scores on the search and held-out seeds, counters, timing,
+                    expressions per size
     progress.png    best score over time
-    best.png        a top-down picture of the best program on seed 1
+    best.png        a top-down picture of the best program on the first seed
 """
 from __future__ import annotations
 
@@ -38,10 +39,11 @@ class Recorder:
         self.history.write(json.dumps(rec) + "\n")
         self.history.flush()
         event = rec["event"]
-        if event == "best":
+        if event in ("baseline", "best") and rec["best_program"] is not None:
+            # (a baseline longer than the search's bound is no best: not written)
             self.points.append((rec["elapsed"], rec["best_score"]))
             _write_atomic(self.dir / "best.dsl", rec["best_program"] + "\n")
-        if not self.quiet and event in ("best", "snapshot", "error"):
+        if not self.quiet and event in ("baseline", "best", "snapshot", "error"):
             self.stream.write(self.line(rec) + "\n")
             self.stream.flush()
 
@@ -52,6 +54,8 @@ class Recorder:
                 f"rollouts/test {rpt if rpt is not None else '-'}  best {_fmt(rec['best_score'])}")
         if rec["event"] == "error":
             return head + f"  error on {rec['program']}: {rec['error']}"
+        if rec["event"] == "baseline":
+            return head + f"  BASELINE {_fmt(rec['score'])} (size {rec['length']}) {rec['program']}"
         mark = "  NEW " if rec["event"] == "best" else "  "
         return head + mark + (rec["best_program"] or "")
 
@@ -70,7 +74,7 @@ class Recorder:
         written.append(str(self.dir / "progress.png"))
         if picture and game is not None and result.best is not None:
             from beyond_grid.render import record
-            record(game, game.compile(result.best.program), 1, self.dir / "best.png")
+            record(game, game.compile(result.best.program), game.spec.seeds[0], self.dir / "best.png")
             written.append(str(self.dir / "best.png"))
         return written
 

@@ -1,66 +1,88 @@
-"""Bottom-up policy search: enumerate, prune, filter, evaluate in parallel.
+"""The search loop: the original's `Search.BottomUp` (Search.cs), in parallel.
 
-    enumerator (grammar + antipatterns) -> candidate actions by size
-      -> static filter -> rollouts (one candidate, one seed; hardest seeds
-         first; each with the best score at that moment)
-      -> worker pool -> results -> best program, history records
+    grammar (synth.grammar) -> enumeration with antipatterns (synth.enumerate,
+    synth.matcher) -> whole-policy filters (synth.filter) -> candidates in
+    order -> rollouts (one candidate, one seed) on a worker pool -> records
 
-Workers are kept busy with rollouts of the earliest candidates in
-enumeration order (a few candidates are open at a time). A candidate stops as
-soon as it cannot beat the best (`synth.evaluate`). The best is the highest
-exact score, ties going to the earliest candidate: the same program for any
-backend and worker count, since the earliest candidate with the top score is
-never stopped, whatever the timing.
+* The baseline, the game file's own policy (`policies.original`), is scored
+  first on every seed; it stands as the best of every length from its own.
+* A candidate takes its seeds hardest first (`SeedStats`: running mean per
+  seed, untested -1000, ties to the lower index), fixed when it starts.
+* Early termination: after each seed, a candidate whose running minimum is at
+  or below the best min-score among policies of length <= its own stops; the
+  seeds it never ran count -inf. Those policies are the baseline (if no longer
+  than it) and the candidates before it in enumeration order that have been
+  scored: never a later one, so a stop is always one the serial original
+  would make too.
+* Candidates are settled in enumeration order: a candidate is a discovery
+  when its full min-score beats every earlier candidate's (and the baseline,
+  if it is no longer than the candidate), which is exactly when the serial
+  original keeps it as a new best. So the discoveries, the best of each
+  length and the best are those of the serial search, for any backend and
+  worker count; only the seed orders, and so the rollout counts, depend on
+  timing. With one worker (or none) everything is the serial original's.
+* A "policy test" is a candidate scored; a discovery's `tests` is its place
+  in enumeration order, counting from 1.
 
-Everything a table or figure needs goes to `on_record` as dicts (the
-history): a start record, one per new best, periodic snapshots, errors, an
-end record. Writing them is `synth.record`'s job.
+Everything a table or figure needs goes to `on_record` as dicts: start,
+baseline, one per new overall best, periodic snapshots, errors, end.
 """
 from __future__ import annotations
 
 import math
+import queue
+import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Callable
 
-from dsl.syntax import to_text
-from synth.antipatterns import ANTIPATTERNS
-from synth.enumerate import Enumerator, Grammar
-from synth.evaluate import Candidate, Rollout, RolloutResult, SeedOrder, out_of_race
-from synth.filter import StaticFilter
-from synth.patterns import AntipatternSet
-from synth.pool import make_pool
+from dsl.syntax import parse, size as node_size
+from synth.enumerate import Halted, Store
+from synth.evaluate import Candidate, Rollout, RolloutResult, SeedStats
+from synth.filter import CandidateFilter
+from synth.grammar import search_grammar
+from synth.matcher import Matcher
+from synth.pool import SerialPool, make_pool
+
+BASELINE, HELDOUT = -1, -2          # Rollout.index of the baseline's and held-out rollouts
+PREFETCH = 4096                     # candidates the enumeration thread may run ahead
+
 
 @dataclass
 class SearchConfig:
     minutes: float | None = None        # time budget (None: until the candidates run out)
-    max_size: int | None = None         # size bound (None: none)
+    max_size: int | None = None         # size bound (None: the game's search.max_length)
+    min_size: int | None = None         # None: the game's search.min_length
     workers: int = 1
     backend: str = "local"              # local | ray | serial
     address: str | None = None          # Ray cluster address
     seeds: int | None = None            # use the first N evaluation seeds (None: all)
-    seed_order: str = "learned"         # learned | fixed
-    disabled: tuple[str, ...] = ()      # antipatterns switched off
-    antipatterns: bool = True           # False: none at all
-    bound_stop: bool = True             # stop rollouts by the spec's reward bound
+    seed_order: str = "learned"         # learned (the original's hardest first) | fixed
+    disabled: tuple[str, ...] = ()      # antipatterns switched off by name ("patterns": the game's)
+    ours: bool = True                   # False: none of the project's own antipatterns (the original's space)
+    antipatterns: bool = True           # False: none at all but the scoping rule
     early_stop: bool = True             # False: every candidate runs every seed (for checking)
+    baseline: bool = True               # score the game's own policy first, as the original
     heldout: bool = True                # score the best on held-out seeds at the end
     snapshot_every: float = 10.0        # seconds between snapshot records
-    max_candidates: int | None = None   # stop after this many candidates (benchmarks)
+    max_candidates: int | None = None   # stop after this many candidates (benchmarks, tests)
+    prefetch: bool = True               # enumerate in a thread while rollouts run (not with serial)
 
     def check(self):
         if self.minutes is not None and not self.minutes > 0:
             raise ValueError(f"--minutes must be positive, got {self.minutes}")
         if self.max_size is not None and self.max_size < 1:
             raise ValueError(f"--max-size must be at least 1, got {self.max_size}")
+        if self.min_size is not None and self.min_size < 1:
+            raise ValueError(f"--min-size must be at least 1, got {self.min_size}")
         if self.workers < 0:
             raise ValueError(f"--workers must be at least 0, got {self.workers}")
         if self.seeds is not None and self.seeds < 1:
             raise ValueError(f"--seeds must be at least 1, got {self.seeds}")
         if self.seed_order not in ("learned", "fixed"):
             raise ValueError(f"--seed-order must be learned or fixed, got {self.seed_order}")
-        if self.minutes is None and self.max_size is None and self.max_candidates is None:
-            raise ValueError("a search needs an end: a time budget, a size bound or a candidate count")
+        if self.max_candidates is not None and self.max_candidates < 0:
+            raise ValueError(f"max_candidates must be at least 0, got {self.max_candidates}")
 
 
 @dataclass
@@ -68,25 +90,31 @@ class Best:
     program: str
     score: float
     size: int
-    index: int
-    scores: dict
+    index: int                # place in enumeration order; -1: the baseline
+    scores: dict              # seed (as text) -> score
+    tests: int = 0            # policy tests up to it (index + 1; 0 for the baseline)
+    source: str = "search"    # search | baseline
 
 
 @dataclass
 class SearchResult:
     game: str
-    best: Best | None
+    best: Best | None                  # the best policy of length <= the bound: the baseline
+                                       # (if no longer) unless a candidate beat it
     stopped: str                       # exhausted | time | interrupted | candidates
     elapsed: float
-    size: int                          # the size being enumerated when it stopped
+    size: int                          # the length of the last candidate started
     counters: dict
-    heldout: dict | None = None        # {"seeds", "scores", "min", "mean"}
-    eval: dict | None = None           # the best's scores on the search seeds
-    sizes: list = field(default_factory=list)
+    heldout: dict | None = None        # the best on held-out seeds {"seeds", "scores", "min", "mean"}
+    eval: dict | None = None           # the best on the search seeds
+    baseline: Best | None = None
+    discoveries: list = field(default_factory=list)   # every new best of the serial order
+    by_length: list = field(default_factory=list)     # best of length <= l, l = 1..max
+    sizes: list = field(default_factory=list)         # nodes kept per length
+    seed_means: dict = field(default_factory=dict)    # the seeds' running means at the end
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        return _finite(d)
+        return _finite(asdict(self))
 
 
 def _finite(x):
@@ -94,48 +122,94 @@ def _finite(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None
     if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
+        return {str(k): _finite(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [_finite(v) for v in x]
     return x
 
 
+class _Producer(threading.Thread):
+    """Runs the candidate stream into a bounded queue (the enumeration costs
+    little next to rollouts, but a long length must not stall the workers)."""
+
+    def __init__(self, stream, store):
+        super().__init__(daemon=True, name="synth-enumerate")
+        self.stream = stream
+        self.store = store
+        self.q: queue.Queue = queue.Queue(maxsize=PREFETCH)
+        self.halt = threading.Event()
+
+    def run(self):
+        try:
+            for item in self.stream:
+                while not self.halt.is_set():
+                    try:
+                        self.q.put(item, timeout=0.2)
+                        break
+                    except queue.Full:
+                        continue
+                if self.halt.is_set():
+                    return
+            self.q.put(None)
+        except Halted:
+            return
+        except BaseException as exc:  # handed to the search, which re-raises it
+            self.q.put(exc)
+
+    def end(self):
+        """Stop the enumeration (within one node) and wait for the thread."""
+        self.halt.set()
+        self.store.stop = True
+        self.join(timeout=10)
+
+
 class Search:
-    def __init__(self, spec, config: SearchConfig, on_record: Callable[[dict], None] | None = None):
+    def __init__(self, spec, config: SearchConfig, on_record: Callable[[dict], None] | None = None,
+                 game_factory=None):
         config.check()
         self.spec = spec
         self.cfg = config
         self.on_record = on_record or (lambda rec: None)
-        facts = {"has_use": spec.has_use}
-        patterns = list(ANTIPATTERNS if config.antipatterns else ())
-        self.ap = AntipatternSet(patterns, disabled=config.disabled if config.antipatterns else (),
-                                 facts=facts)
-        self.enum = Enumerator(Grammar.of(spec.signature()), self.ap)
-        self.filter = StaticFilter(spec.has_use)
-        self.seeds = spec.eval_seeds[: config.seeds] if config.seeds else spec.eval_seeds
-        self.order = SeedOrder(self.seeds, learned=config.seed_order == "learned")
+        self.game_factory = game_factory
+        g = search_grammar(spec)
+        g = replace(g, min_length=config.min_size or g.min_length,
+                    max_length=config.max_size or g.max_length)
+        if g.max_length is None and config.minutes is None and config.max_candidates is None:
+            raise ValueError("a search needs an end: a time budget, a size bound or a candidate count")
+        self.grammar = g
+        self.matcher = Matcher(g, disabled=config.disabled, ours=config.ours, enabled=config.antipatterns)
+        self.store = Store(g, self.matcher, max_length=g.max_length)
+        self.filter = CandidateFilter(g)
+        seeds = list(spec.seeds)
+        self.seeds = seeds[: config.seeds] if config.seeds else seeds
+        if not self.seeds:
+            raise ValueError(f"{spec.name}: no evaluation seeds")
+        self.stats = SeedStats(self.seeds, learned=config.seed_order == "learned")
+        self.baseline: Best | None = None
         self.best: Best | None = None
+        self.discoveries: list[Best] = []
         self.c = dict(candidates=0, tested=0, cut=0, rollouts=0, wasted=0, frames=0, errors=0,
-                      enum_s=0.0, filter_s=0.0, sim_s=0.0, compile_s=0.0, cpu_s=0.0, wait_s=0.0)
+                      baseline_rollouts=0, enum_s=0.0, filter_s=0.0, sim_s=0.0, compile_s=0.0, cpu_s=0.0, wait_s=0.0)
         self.t0 = None
+        self.frontier = 0
 
     # --- records ---------------------------------------------------------------
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
 
     def snapshot(self) -> dict:
-        c = self.c
-        b = self.best
+        c, b, st = self.c, self.best, self.store
         return {
             "elapsed": round(self.elapsed(), 3),
-            "size": self.enum.current,
-            "enumerated": sum(self.enum.built) + self._partial_level(),
-            "considered": self.enum.considered,
-            "pruned": self.ap.pruned,
-            "pruned_by": {k: v for k, v in self.ap.counts.items() if v},
+            "size": self.frontier,                 # the length of the latest candidate started
+            "enumerating": st.current,             # the length being built (may run ahead)
+            "enumerated": len(st.key),
+            "considered": st.considered,
+            "pruned": self.matcher.pruned,
+            "pruned_by": {k: v for k, v in self.matcher.counts.items() if v},
             "candidates": c["candidates"],
             "filtered": self.filter.rejected,
-            "filtered_by": dict(self.filter.counts),
+            "filtered_by": {k: v for k, v in self.filter.counts.items() if v},
             "tested": c["tested"],
             "cut": c["cut"],
             "rollouts": c["rollouts"],
@@ -148,71 +222,97 @@ class Search:
             "best_index": None if b is None else b.index,
         }
 
-    def _partial_level(self) -> int:
-        # expressions of the size being built (not yet in `built`)
-        n = self.enum.size + 1
-        return sum(len(lst[n]) for lst in self.enum.bank.values() if len(lst) > n)
-
     def _emit(self, event: str, **extra):
-        rec = {"event": event, **self.snapshot(), **extra}
-        self.on_record(_finite(rec))
+        self.on_record(_finite({"event": event, **self.snapshot(), **extra}))
 
-    # --- the loop -----------------------------------------------------------------
-    def _candidates(self):
-        """(index, node) of candidates that pass the static filter, timed."""
+    # --- candidates -----------------------------------------------------------------
+    def _stream(self):
+        """(index, program, size) of the candidates, in enumeration order."""
+        st, filt, c = self.store, self.filter, self.c
         clock = time.perf_counter
-        it = self.enum.candidates(self.cfg.max_size)
         index = 0
-        while True:
-            t = clock()
-            node = next(it, None)
+        t = clock()
+        for i in st.actions():
             t2 = clock()
-            self.c["enum_s"] += t2 - t
-            if node is None:
-                return
-            rejected = self.filter.reject(node)
-            self.c["filter_s"] += clock() - t2
-            if rejected is not None:
-                continue
-            self.c["candidates"] += 1
-            yield index, node
-            index += 1
+            ok = filt.reject(st, i) is None
+            t3 = clock()
+            c["filter_s"] += t3 - t2
+            if ok:
+                item = (index, st.text(i), st.length[i])
+                index += 1
+                c["enum_s"] += t2 - t + clock() - t3
+                yield item
+                t = clock()
+            else:
+                c["enum_s"] += t2 - t
+                t = t3
+        c["enum_s"] += clock() - t
 
-    # --- scheduling ---------------------------------------------------------------
-    def _threshold(self, cand: Candidate) -> tuple[float | None, bool]:
-        b = self.best
-        if b is None or not self.cfg.early_stop:
-            return None, False
-        return b.score, b.index > cand.index
+    def _pull(self, block: float | None = None):
+        """The next candidate, or None (none now, or none left: see `exhausted`)."""
+        if self.exhausted:
+            return None
+        cap = self.cfg.max_candidates
+        if cap is not None and self.c["candidates"] >= cap:
+            self.exhausted, self.stop_reason = True, "candidates"
+            return None
+        if self._producer is None:
+            item = next(self._gen, None)
+        else:
+            try:
+                item = self._producer.q.get(timeout=block) if block else self._producer.q.get_nowait()
+            except queue.Empty:
+                return None
+            if isinstance(item, BaseException):
+                raise item
+        if item is None:
+            self.exhausted = True
+            return None
+        self.c["candidates"] += 1
+        index, program, size = item
+        self.frontier = size
+        cand = Candidate(index, program, size, self.stats.order())
+        self.active[index] = cand
+        return cand
+
+    # --- thresholds -------------------------------------------------------------------
+    def _threshold(self, cand: Candidate) -> float | None:
+        """The best min-score among policies of length <= the candidate's it
+        must beat: the baseline (if no longer) and the earlier candidates
+        scored so far."""
+        if not self.cfg.early_stop:
+            return None
+        t = None
+        b = self.baseline
+        if b is not None and cand.size >= b.size:
+            t = b.score
+        if self.prefix_best is not None and (t is None or self.prefix_best > t):
+            t = self.prefix_best
+        for idx, other in self.done.items():
+            if idx < cand.index and not other.cut and (t is None or other.low > t):
+                t = other.low
+        return t
 
     def _rollout_for(self, cand: Candidate, spread: bool = False) -> Rollout | None:
-        # one rollout at a time per candidate once it can be cut (a second one
-        # would be wasted if the first cuts it), unless `spread`; before any
-        # best exists none can be cut, so its seeds spread over every free worker
-        if cand.running and self.best is not None and self.cfg.early_stop and not spread:
+        # a candidate that can be stopped runs one seed at a time (a second one
+        # would be wasted if the first stops it), unless `spread`
+        if cand.running and not spread and self._threshold(cand) is not None:
             return None
-        seed = cand.next_seed(self.order.order())
+        seed = cand.next_seed()
         if seed is None:
             return None
         cand.running.add(seed)
-        t, strict = self._threshold(cand)
-        return Rollout(cand.index, cand.program, seed, t, strict)
+        return Rollout(cand.index, cand.program, seed)
 
     def _next_rollout(self) -> Rollout | None:
         for cand in self.active.values():
             r = self._rollout_for(cand)
             if r is not None:
                 return r
-        while not self.exhausted and len(self.active) < self.max_active:
-            if self.cfg.max_candidates is not None and self.c["candidates"] >= self.cfg.max_candidates:
-                self.exhausted, self.stop_reason = True, "candidates"
+        while len(self.active) < self.max_active:
+            cand = self._pull()
+            if cand is None:
                 break
-            item = next(self.cands, None)
-            if item is None:
-                self.exhausted = True
-                break
-            index, node = item
-            cand = self.active[index] = Candidate(index, to_text(node), node.size)
             r = self._rollout_for(cand)
             if r is not None:
                 return r
@@ -225,16 +325,19 @@ class Search:
                     return r
         return None
 
+    # --- results ----------------------------------------------------------------------
     def _absorb(self, res: RolloutResult):
         c = self.c
-        c["rollouts"] += 1
+        if res.error is None:          # a failed rollout is counted under errors only
+            c["rollouts"] += 1
+            self.stats.add(res.seed, res.score)
         c["frames"] += res.frames
         c["sim_s"] += res.sim_s
         c["compile_s"] += res.compile_s
         c["cpu_s"] += res.cpu_s
         c["wait_s"] += res.wait_s
         cand = self.active.get(res.index)
-        if cand is None:        # its candidate was cut while this rollout ran
+        if cand is None:        # its candidate was stopped while this rollout ran
             c["wasted"] += 1
             return
         cand.running.discard(res.seed)
@@ -242,57 +345,125 @@ class Search:
         if res.error is not None:
             c["errors"] += 1
             self._emit("error", program=cand.program, index=cand.index, seed=res.seed, error=res.error)
-            cand.cut, cand.low = True, -math.inf
+            cand.cut, cand.cut_seed, cand.low = True, res.seed, -math.inf
         else:
-            if res.done:
-                cand.scores[res.seed] = res.score
+            cand.scores[res.seed] = res.score
             cand.low = min(cand.low, res.score)
-            b = self.best
-            if (not res.done or (b is not None and self.cfg.early_stop
-                                 and out_of_race(cand.low, b.score, cand.index, b.index))):
+            t = self._threshold(cand)
+            if t is not None and cand.low <= t:
                 cand.cut, cand.cut_seed = True, res.seed
-                self.order.killed(res.seed)
-        if cand.finished(len(self.seeds)):
+        if cand.finished():
             self._finish(cand)
 
     def _finish(self, cand: Candidate):
         del self.active[cand.index]
-        self.c["tested"] += 1
-        if cand.cut:
-            self.c["cut"] += 1
-            return
-        b = self.best
-        if b is None or not out_of_race(cand.low, b.score, cand.index, b.index):
-            self.best = Best(cand.program, cand.low, cand.size, cand.index,
-                             {str(s): cand.scores[s] for s in self.seeds})
-            self.order.new_best(cand.scores)
-            self._emit("best", scores=self.best.scores)
-            # candidates in progress that can no longer win stop now
+        self.done[cand.index] = cand
+        if not cand.cut and self.cfg.early_stop:
+            # later candidates in progress that can no longer beat it stop now
             # (their rollouts still running come back as waste)
             for other in list(self.active.values()):
-                if self.cfg.early_stop and out_of_race(other.low, cand.low, other.index, cand.index):
+                if other.index > cand.index and other.low <= cand.low:
                     other.cut = True
                     self._finish(other)
+        self._settle()
 
+    def _settle(self):
+        """Settle finished candidates in enumeration order (see the module doc)."""
+        while self.next_settle in self.done:
+            cand = self.done.pop(self.next_settle)
+            self.next_settle += 1
+            self.c["tested"] += 1
+            if cand.cut:
+                self.c["cut"] += 1
+                continue
+            t = self.prefix_best
+            b = self.baseline
+            if b is not None and cand.size >= b.size and (t is None or b.score > t):
+                t = b.score
+            if t is None or cand.low > t:
+                found = Best(cand.program, cand.low, cand.size, cand.index,
+                             {str(s): cand.scores[s] for s in self.seeds}, cand.index + 1)
+                self.discoveries.append(found)
+                if self.best is None or found.score > self.best.score:
+                    self.best = found
+                    self._emit("best", scores=found.scores, tests=found.tests)
+            if self.prefix_best is None or cand.low > self.prefix_best:
+                self.prefix_best = cand.low
+
+    # --- the baseline -----------------------------------------------------------------
+    def _score_baseline(self, pool):
+        text = (self.spec.policies or {}).get("original") if self.cfg.baseline else None
+        if not text:
+            return
+        try:
+            length = node_size(parse(text, origin=f"{self.spec.name}: policies.original"))
+        except Exception as exc:
+            self._emit("error", program=text, index=BASELINE, seed=None, error=f"parse: {exc}")
+            return
+        scores = self._run_all(pool, text, self.seeds, BASELINE)
+        self.c["baseline_rollouts"] += len(self.seeds)
+        if scores is None:
+            return
+        self.baseline = Best(text, min(scores.values()), length, BASELINE,
+                             {str(s): scores[s] for s in self.seeds}, 0, "baseline")
+        bound = self.grammar.max_length
+        if bound is None or length <= bound:
+            # the best of every length from its own; one longer than the bound
+            # is in no bestPolicies entry: neither a threshold nor the best
+            self.best = self.baseline
+        self._emit("baseline", program=text, score=self.baseline.score, length=length,
+                   scores=self.baseline.scores)
+
+    def _run_all(self, pool, program: str, seeds, index: int) -> dict | None:
+        """One program on every seed, all in parallel; None after an error (recorded)."""
+        for s in seeds:
+            pool.submit(Rollout(index, program, s))
+        got, error = {}, None
+        while pool.pending():
+            res = pool.next(timeout=1.0)
+            if res is None:
+                continue
+            if res.error is not None and error is None:
+                error = res
+            got[res.seed] = res.score
+        if error is not None:
+            self.c["errors"] += 1
+            self._emit("error", program=program, index=index, seed=error.seed, error=error.error)
+            return None
+        return got
+
+    # --- the loop -----------------------------------------------------------------
     def run(self) -> SearchResult:
         cfg = self.cfg
         self.t0 = time.perf_counter()
         deadline = None if cfg.minutes is None else self.t0 + 60.0 * cfg.minutes
         self._emit("start", game=self.spec.name, config=asdict(cfg), seeds=self.seeds,
-                   antipatterns=self.ap.names(), has_use=self.spec.has_use,
-                   reward_per_frame=self.spec.reward_per_frame)
+                   grammar=[e.name for e in self.grammar.entries], antipatterns=self.matcher.names(),
+                   unmatchable_patterns=self.matcher.unmatchable, has_use=self.grammar.has_use,
+                   min_length=self.grammar.min_length, max_length=self.grammar.max_length)
+
         def new_pool():
-            return make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers, cfg.bound_stop,
-                             cfg.address)
+            return make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers,
+                             self.game_factory, cfg.address)
+
         pool = new_pool()
         slots = max(1, pool.workers)
         self.max_active = 2 * slots
         self.active: dict[int, Candidate] = {}
-        self.cands = self._candidates()
+        self.done: dict[int, Candidate] = {}
+        self.next_settle = 0
+        self.prefix_best: float | None = None
         self.exhausted = False
         self.stop_reason = "exhausted"
+        self._gen = self._stream()
+        self._producer = None
         next_snap = self.t0 + cfg.snapshot_every
         try:
+            self._score_baseline(pool)
+            if cfg.prefetch and not isinstance(pool, SerialPool):
+                # started after the pool: no fork while the thread runs
+                self._producer = _Producer(self._gen, self.store)
+                self._producer.start()
             while True:
                 now = time.perf_counter()
                 if deadline is not None and now >= deadline:
@@ -304,7 +475,13 @@ class Search:
                         break
                     pool.submit(r)
                 if pool.pending() == 0:
-                    break
+                    if self.exhausted:
+                        break
+                    # the enumeration is behind: wait for it
+                    wait = 0.5 if deadline is None else max(0.0, min(0.5, deadline - now))
+                    if len(self.active) < self.max_active:
+                        self._pull(block=wait or 0.001)
+                    continue
                 wait = 0.5 if deadline is None else max(0.0, min(0.5, deadline - now))
                 res = pool.next(timeout=wait)
                 if res is not None:
@@ -314,8 +491,10 @@ class Search:
                     next_snap += cfg.snapshot_every
         except KeyboardInterrupt:
             self.stop_reason = "interrupted"
-        heldout = None
-        evals = None
+        finally:
+            if self._producer is not None:
+                self._producer.end()      # before any new pool forks
+        heldout = evals = None
         if self.best is not None:
             evals = _summary(self.seeds, [self.best.scores[str(s)] for s in self.seeds])
         try:
@@ -323,34 +502,47 @@ class Search:
                 if pool.pending():
                     pool.close()
                     pool = new_pool()
-                heldout = self._score_heldout(pool)
+                seeds = self.spec.heldout_seeds(len(self.seeds))
+                got = self._run_all(pool, self.best.program, seeds, HELDOUT)
+                if got is not None:
+                    heldout = _summary(seeds, [got[s] for s in seeds])
         except KeyboardInterrupt:
             self.stop_reason = "interrupted"
         finally:
             pool.close()
-        result = SearchResult(self.spec.name, self.best, self.stop_reason, round(self.elapsed(), 3),
-                              self.enum.current, dict(self.c), heldout, evals,
-                              [{"size": n, "kept": k, "actions": a}
-                               for n, (k, a) in enumerate(zip(self.enum.built, self.enum.goal_built)) if n])
+        st = self.store
+        result = SearchResult(
+            self.spec.name, self.best, self.stop_reason, round(self.elapsed(), 3), self.frontier,
+            dict(self.c), heldout, evals, self.baseline, list(self.discoveries), self.by_length(),
+            [{"size": n, "kept": k, "actions": a} for n, (k, a) in enumerate(zip(st.built, st.goal_built)) if n],
+            {str(s): m for s, m in self.stats.means().items()})
         timing = ("enum_s", "filter_s", "sim_s", "compile_s", "cpu_s", "wait_s")
         self._emit("end", stopped=self.stop_reason, heldout=heldout, eval=evals,
+                   discoveries=len(self.discoveries),
                    timing={k: round(self.c[k], 4) for k in timing})
         return result
 
-    def _score_heldout(self, pool) -> dict:
-        """The best program on seeds the search never used, all in parallel."""
-        seeds = self.spec.heldout_seeds(len(self.seeds))
-        for s in seeds:
-            pool.submit(Rollout(-1, self.best.program, s))
-        got = {}
-        while pool.pending():
-            res = pool.next(timeout=1.0)
-            if res is None:
-                continue
-            if res.error is not None:
-                raise RuntimeError(f"held-out rollout failed: {res.error}")
-            got[res.seed] = res.score
-        return _summary(seeds, [got[s] for s in seeds])
+    def by_length(self) -> list[dict]:
+        """The original's bestPolicies: for each l up to the bound (or, short of
+        it, the length reached) the best policy of length <= l: the baseline
+        from its own length on, a discovery from its own, the higher
+        min-score winning, the earlier on ties (the baseline first)."""
+        top = max([self.frontier] + [d.size for d in self.discoveries])
+        bound = self.grammar.max_length
+        if bound is not None and (self.stop_reason == "exhausted" or top > bound):
+            top = bound
+        out = []
+        for n in range(1, top + 1):
+            best = None
+            pool = ([self.baseline] if self.baseline and self.baseline.size <= n else [])
+            pool += [d for d in self.discoveries if d.size <= n]
+            for p in pool:
+                if best is None or p.score > best.score:
+                    best = p
+            if best is not None:
+                out.append({"length": n, "program": best.program, "score": best.score, "size": best.size,
+                            "index": best.index, "source": best.source})
+        return out
 
 
 def _summary(seeds, scores) -> dict:
@@ -358,9 +550,9 @@ def _summary(seeds, scores) -> dict:
             "mean": round(sum(scores) / len(scores), 4)}
 
 
-def search(spec, config: SearchConfig, on_record=None) -> SearchResult:
+def search(spec, config: SearchConfig, on_record=None, game_factory=None) -> SearchResult:
     """Run one search (see `Search`)."""
-    return Search(spec, config, on_record).run()
+    return Search(spec, config, on_record, game_factory).run()
 
 
-__all__ = ["Best", "Search", "SearchConfig", "SearchResult", "search"]
+__all__ = ["BASELINE", "Best", "HELDOUT", "Search", "SearchConfig", "SearchResult", "search"]

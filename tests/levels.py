@@ -1,58 +1,43 @@
-"""An independent check that a level is winnable: its own rasterisation of
-the walls (at another resolution than the engine's grid) and its own search."""
+"""Independent checks on tile grids (not the generator's own code): 4-connected
+regions of free tiles by breadth-first search, straight wall runs."""
 from __future__ import annotations
 
-import math
 from collections import deque
 
 import numpy as np
 
-STEP = 0.2
+
+def regions(free: np.ndarray) -> list[set[tuple[int, int]]]:
+    """The 4-connected regions of True cells."""
+    h, w = free.shape
+    seen = np.zeros_like(free, dtype=bool)
+    out = []
+    for i in range(h):
+        for j in range(w):
+            if free[i, j] and not seen[i, j]:
+                region = set()
+                q = deque([(i, j)])
+                seen[i, j] = True
+                while q:
+                    a, b = q.popleft()
+                    region.add((a, b))
+                    for c, d in ((a + 1, b), (a - 1, b), (a, b + 1), (a, b - 1)):
+                        if 0 <= c < h and 0 <= d < w and free[c, d] and not seen[c, d]:
+                            seen[c, d] = True
+                            q.append((c, d))
+                out.append(region)
+    return out
 
 
-def occupancy(level, inflate: float):
-    hw, hh = level.half
-    xs = np.arange(-hw + STEP / 2, hw, STEP)
-    ys = np.arange(-hh + STEP / 2, hh, STEP)
-    X, Y = np.meshgrid(xs, ys, indexing="ij")
-    free = (np.abs(X) <= hw - inflate) & (np.abs(Y) <= hh - inflate)
-    for cx, cy, hx, hy, _h in level.boxes:
-        free &= np.hypot(np.maximum(np.abs(X - cx) - hx, 0), np.maximum(np.abs(Y - cy) - hy, 0)) >= inflate
-    for cx, cy, r, _h in level.cylinders:
-        free &= np.hypot(X - cx, Y - cy) >= r + inflate
-    return xs, ys, free
+def diagonal_only_contacts(wall: np.ndarray) -> int:
+    """2x2 windows whose two walls touch only at a corner (AW/WA and its mirror)."""
+    a, b = wall[:-1, :-1], wall[:-1, 1:]
+    c, d = wall[1:, :-1], wall[1:, 1:]
+    return int(((a & d & ~b & ~c) | (b & c & ~a & ~d)).sum())
 
 
-def reachable_from(level, x: float, y: float, inflate: float):
-    xs, ys, free = occupancy(level, inflate)
-    i0, j0 = int((x - xs[0]) / STEP + 0.5), int((y - ys[0]) / STEP + 0.5)
-    seen = np.zeros_like(free)
-    if not free[i0, j0]:
-        return xs, ys, seen
-    q = deque([(i0, j0)])
-    seen[i0, j0] = True
-    while q:
-        i, j = q.popleft()
-        for a, b in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
-            if 0 <= a < len(xs) and 0 <= b < len(ys) and free[a, b] and not seen[a, b]:
-                seen[a, b] = True
-                q.append((a, b))
-    return xs, ys, seen
-
-
-def can_reach(xs, ys, seen, x: float, y: float, within: float) -> bool:
-    """Some reachable cell centre lies within `within` of (x, y)."""
-    ii = np.flatnonzero((xs > x - within - STEP) & (xs < x + within + STEP))
-    jj = np.flatnonzero((ys > y - within - STEP) & (ys < y + within + STEP))
-    for i in ii:
-        for j in jj:
-            if seen[i, j] and math.hypot(xs[i] - x, ys[j] - y) <= within:
-                return True
-    return False
-
-
-def can_reach_box(xs, ys, seen, x0: float, y0: float, x1: float, y1: float) -> bool:
-    """Some reachable cell centre lies inside the box."""
-    ii = np.flatnonzero((xs >= x0) & (xs <= x1))
-    jj = np.flatnonzero((ys >= y0) & (ys <= y1))
-    return bool(len(ii) and len(jj) and seen[np.ix_(ii, jj)].any())
+def is_checkerboard(mask: np.ndarray) -> bool:
+    """All True cells share one colour of the chessboard, and all of that colour are True."""
+    ii, jj = np.indices(mask.shape)
+    parity = (ii + jj) % 2
+    return any(np.array_equal(mask, parity == p) for p in (0, 1))

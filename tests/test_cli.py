@@ -17,34 +17,81 @@ def test_games_lists_one_a_line():
     r = run("games")
     assert r.returncode == 0 and r.stderr == ""
     names = r.stdout.split()
-    assert {"Chase", "Pathfinding", "ButtonCheese"} <= set(names)
+    assert len(names) == 14 and {"Chase", "Pathfinding", "ButtonCheese", "Football"} <= set(names)
 
 
 def test_describe_gives_sensors_and_rules():
     r = run("describe", "pathfinding")
-    assert r.returncode == 0
-    assert "- goal: object" in r.stdout and "5 evaluation seeds" in r.stdout and "respawn b" in r.stdout
+    assert r.returncode == 0, r.stderr
+    assert "- goal: object" in r.stdout and "5 evaluation seeds" in r.stdout
+    assert "- s: bool" in r.stdout
+
+
+def test_describe_json():
+    r = run("describe", "mousecats", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["name"] == "MouseCats" and d["arena"] == [9, 9] and d["frames"] == 3600
+    assert d["seeds"] == list(range(3, 53)) and d["player"] == "Mouse"
+    cats = next(t for t in d["templates"] if t["name"] == "Cat")
+    assert cats["count"] == 12 and cats["radius"] == pytest.approx(0.2)
+    assert cats["speed"] == pytest.approx(0.8 * 0.04 * 60)
+    assert d["sensors"] == {"cat": "object"}
+    assert d["functions"] == ["raydist", "turn", "rundist"]
+    r = run("describe", "football", "--json")
+    d = json.loads(r.stdout)
+    assert d["frames"] == 10800 and d["arena"] == [28, 20]
+    assert {t["name"]: t["count"] for t in d["templates"]}["PlayerB"] == 5
 
 
 def test_play_json_is_one_object():
-    r = run("play", "chase", "--policy", "(goto target)", "--seeds", "2", "--json")
+    r = run("play", "chase", "--policy", "(goto goal)", "--seeds", "2", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert set(out) >= {"scores", "min", "mean"} and len(out["scores"]) == 2
     assert out["min"] == min(out["scores"])
 
 
+def test_play_runs_the_original_programs_unchanged():
+    r = run("play", "chase", "--policy", "original", "--seeds", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    r = run("play", "football", "--policy",
+            "(if empty (if (< (distance self home) 3) (goto ball) (goto home)) (if goalAhead use (goto goal)))",
+            "--seeds", "1", "--json")
+    assert r.returncode == 0, r.stderr
+
+
 def test_play_reads_program_files(tmp_path):
     f = tmp_path / "p.dsl"
-    f.write_text("; chase it\n(goto target)\n")
+    f.write_text("; chase it\n(goto goal)\n")
     r = run("play", "chase", "--policy", f"@{f}", "--seed-list", "3")
     assert r.returncode == 0 and "seed    3" in r.stdout
+
+
+def test_play_trace_writes_a_line_per_frame(tmp_path):
+    out = tmp_path / "t.jsonl"
+    r = run("play", "chase", "--policy", "(goto goal)", "--seed-list", "3", "--trace", str(out))
+    assert r.returncode == 0, r.stderr
+    lines = [json.loads(s) for s in out.read_text().splitlines()]
+    assert len(lines) == 3600 and [x["frame"] for x in lines[:3]] == [1, 2, 3]
+    first = lines[0]
+    assert set(first) >= {"frame", "objects", "reward", "events"}
+    robot = next(o for o in first["objects"] if o["template"] == "Robot")
+    assert set(robot) >= {"id", "template", "x", "y", "dir", "alive", "action"}
+    assert robot["action"]["move"] in ("forward", "turn", "back", "none")
+    assert isinstance(robot["action"]["use"], bool) and len(robot["action"]["vector"]) == 2
+    button = next(o for o in first["objects"] if o["template"] == "Button")
+    assert "action" in button           # the target runs its own script
+    total = sum(x["reward"] for x in lines)
+    score = json.loads(run("play", "chase", "--policy", "(goto goal)", "--seed-list", "3",
+                           "--json").stdout)["min"]
+    assert total == score
 
 
 @pytest.mark.parametrize("suffix", ["png", "gif"])
 def test_render_writes_a_picture(tmp_path, suffix):
     out = tmp_path / f"r.{suffix}"
-    r = run("render", "chase", "--policy", "reference", "--seed", "2", "--frame", "120", "-o", str(out))
+    r = run("render", "lawnmower", "--policy", "reference", "--seed", "4", "--frame", "120", "-o", str(out))
     assert r.returncode == 0, r.stderr
     assert out.stat().st_size > 1000
     from PIL import Image
@@ -55,14 +102,17 @@ def test_render_writes_a_picture(tmp_path, suffix):
 
 
 @pytest.mark.parametrize("args, fragment", [
-    (("play", "chsae", "--policy", "(goto target)"), "unknown game 'chsae' (did you mean 'Chase'?)"),
-    (("play", "chase", "--policy", "(goto tagret)"), "unknown name 'tagret' (did you mean 'target'?)"),
-    (("play", "chase", "--policy", "(goto target"), "program:1:13: unclosed '('"),
-    (("play", "chase", "--policy", "(go (distance self target))"), "must be vector, got float"),
+    (("play", "chsae", "--policy", "(goto goal)"), "unknown game 'chsae' (did you mean 'Chase'?)"),
+    (("play", "chase", "--policy", "(goto gaol)"), "unknown name 'gaol' (did you mean 'goal'?)"),
+    (("play", "chase", "--policy", "(goto goal"), "program:1:11: unclosed '('"),
+    (("play", "chase", "--policy", "(go (distance self goal))"), "vector"),
+    (("play", "chase", "--policy", "(seq (reward 1.0) (go dir))"), "reward"),
+    (("play", "chase", "--policy", "(go (tile (dir self)))"), "tile"),
     (("play", "chase", "--policy", "@/no/such/file"), "cannot read program file"),
     (("play", "chase", "--policy", "reference", "--seeds", "0"), "--seeds must be at least 1"),
     (("render", "chase", "--policy", "reference", "-o", "x.jpg"), "must end in .gif, .mp4 or .png"),
     (("render", "chase", "--policy", "reference", "-o", "/no/such/dir/x.png"), "cannot write"),
+    (("play", "chase", "--policy", "(goto goal)", "--trace", "/no/such/dir/t.jsonl"), "cannot write"),
 ])
 def test_bad_input_is_one_line_and_status_2(args, fragment):
     r = run(*args)
@@ -74,14 +124,16 @@ def test_bad_input_is_one_line_and_status_2(args, fragment):
 
 def test_broken_spec_file_is_one_line(tmp_path):
     spec = tmp_path / "broken.yaml"
-    spec.write_text("name: Broken\narena: {size: [10, 10]}\nobjects:\n  - name: x\n    shape: cone\n")
-    r = run("play", str(spec), "--policy", "use")
+    spec.write_text("name: Broken\narena: [8, 8]\nplayer: Robot\n"
+                    "templates:\n  Robot:\n    shape: [cone, 0.5]\n    policy: \"(go dir)\"\n"
+                    "setup: [\"(create Robot)\"]\n")
+    r = run("play", str(spec), "--policy", "(go dir)")
     assert r.returncode == 2
-    assert r.stderr.strip() == ("error: broken.yaml: objects[0].shape: unknown shape 'cone' "
-                                "(sphere, cylinder, capsule, cuboid)")
+    assert r.stderr.startswith("error: broken.yaml: templates.Robot.shape")
+    assert "cone" in r.stderr and r.stderr.count("\n") == 1
 
 
 def test_help_on_every_command():
-    for cmd in ("games", "describe", "play", "render"):
+    for cmd in ("games", "describe", "play", "render", "search"):
         r = run(cmd, "--help")
         assert r.returncode == 0 and "usage:" in r.stdout

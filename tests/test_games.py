@@ -1,37 +1,75 @@
-"""Each game's reference policy beats its trivial baseline, and both still
-score exactly what the game's rules page records, seed by seed."""
+"""The 14 ported games: every policy scores exactly what the game's rules
+page records, the reference and the original's kept program beat the
+trivial baseline, a copied state goes on exactly as the original, and short
+rollouts repeat in any order and in a fresh Game."""
+import subprocess
+import sys
+
 import pytest
 
-from beyond_grid.game import Game
+from beyond_grid.engine import Game
 from beyond_grid.registry import game_names, load_game_spec
-from experiments.game_docs import recorded_scores
+from experiments.game_docs import KINDS, policy_of, recorded_scores
 
 GAMES = game_names()
 
 
+def beats(a: dict, b: dict) -> bool:
+    """a beats b: a higher minimum, or the same minimum and a higher mean."""
+    return a["min"] > b["min"] or (a["min"] == b["min"] and a["mean"] > b["mean"])
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", GAMES)
-def test_reference_beats_trivial_and_matches_its_page(name):
+def test_policies_match_their_page_and_beat_trivial(name):
     game = Game(load_game_spec(name))
     recorded = recorded_scores(name)
-    ref = game.evaluate(game.spec.reference)
-    triv = game.evaluate(game.spec.trivial)
-    assert ref["scores"] == recorded["reference"], "rerun experiments/game_docs.py and check why"
-    assert triv["scores"] == recorded["trivial"]
-    assert ref["min"] > triv["min"]
-    assert ref["mean"] >= 2 * triv["mean"] or ref["mean"] - triv["mean"] >= 5
+    got = {k: game.evaluate(policy_of(game.spec, k)) for k in KINDS}
+    for k in KINDS:
+        assert got[k]["scores"] == recorded[k], f"{k}: rerun experiments/game_docs.py and check why"
+    assert beats(got["reference"], got["trivial"])
+    assert beats(got["original"], got["trivial"])
+
+
+@pytest.mark.parametrize("name", GAMES)
+def test_a_copied_state_goes_on_exactly_as_the_original(name):
+    game = Game(load_game_spec(name))
+    ep = game.episode(game.spec.seeds[0], policy_of(game.spec, "reference"))
+    ep.run(150)
+    twin = ep.copy()
+    ep.run(450)
+    twin.run(450)
+    assert twin.score == ep.score and twin.frame == ep.frame
+    assert twin.state.same_as(ep.state)
 
 
 @pytest.mark.parametrize("name", GAMES)
 def test_short_rollouts_repeat_in_any_order(name):
     """Interleaved episodes of two policies on two seeds, replayed in another
     order on the same Game and on a fresh one: the same scores."""
-    def short(game, policy, seed):
-        ep = game.episode(seed, policy)
-        ep.frames_limit = 400
-        return ep.run()
+    spec = load_game_spec(name)
+    s1, s2 = spec.seeds[0], spec.seeds[1]
 
-    game = Game(load_game_spec(name))
-    ref, triv = game.compile(game.spec.reference), game.compile(game.spec.trivial)
-    first = [short(game, ref, 1), short(game, triv, 2), short(game, ref, 2)]
+    def short(game, policy, seed):
+        return game.episode(seed, policy, frames=300).run()
+
+    game = Game(spec)
+    ref, triv = game.compile(policy_of(spec, "reference")), game.compile(policy_of(spec, "trivial"))
+    first = [short(game, ref, s1), short(game, triv, s2), short(game, ref, s2)]
     again = Game(load_game_spec(name))
-    assert [short(again, ref, 2), short(game, ref, 1), short(again, triv, 2)] == [first[2], first[0], first[1]]
+    ref2 = again.compile(policy_of(spec, "reference"))
+    triv2 = again.compile(policy_of(spec, "trivial"))
+    assert [short(again, ref2, s2), short(game, ref, s1), short(again, triv2, s2)] == [first[2], first[0], first[1]]
+
+
+def test_a_fresh_process_gives_the_same_scores():
+    code = ("from beyond_grid.engine import Game; from beyond_grid.registry import load_game_spec;"
+            "from experiments.game_docs import policy_of;"
+            "g = Game(load_game_spec('{0}'));"
+            "print(g.episode(g.spec.seeds[1], policy_of(g.spec, 'reference'), frames=600).run())")
+    for name in ("MouseCats", "Dodgeball", "Seek"):
+        out = subprocess.run([sys.executable, "-c", code.format(name)], capture_output=True, text=True,
+                             check=True).stdout.strip()
+        game = Game(load_game_spec(name))
+        here = game.episode(game.spec.seeds[1], policy_of(game.spec, "reference"), frames=600).run()
+        assert float(out) == here

@@ -1,235 +1,271 @@
-"""Every antipattern: an expression it removes and a neighbour it keeps; for
-the exact ones, the removed expression computes the same as a kept spelling
-(checked with the direct interpreter on random worlds). Then the set: counts,
-switching patterns off, context-sensitive ones, and the enumeration it gives."""
-import math
-
-import numpy as np
+"""Every antipattern: what it removes and what it keeps (each rule alone, on
+nodes built in a chosen id order), the list as data, switching rules off,
+the game's patterns, and the effect in a real enumeration."""
 import pytest
 
-from dsl import Signature, typecheck
-from dsl.errors import DslError
-from dsl.syntax import Node, parse, to_text
-from dsl.toyworld import ToyPerception, ToyWorld
-from synth.antipatterns import ANTIPATTERNS, NAMES, by_name
-from synth.enumerate import Enumerator, Grammar
-from synth.patterns import EXACT, AntipatternSet, Predicate, Schema
-from tests.oracle import evaluate
-from tests.scenes import random_bodies
+from dsl.syntax import Node, parse
+from dsl.types import Type
+from synth.antipatterns import ANTIPATTERNS, NAMES, ORIGINAL, OURS, OURS_NAMES, by_name
+from synth.enumerate import Store
+from synth.filter import CandidateFilter
+from synth.grammar import OP, Entry, build_grammar, core_entries, function_entry
+from synth.matcher import PATTERNS, Matcher
 
-SIG = Signature.from_strings({"goal": "object", "cat": "object", "hot": "bool", "power": "float",
-                              "wind": "vector"}, templates=["cheese"], features=["tiles", "equipment"])
+A, B, F, V, O, T, L = (Type.ACTION, Type.BOOL, Type.FLOAT, Type.VECTOR, Type.OBJECT, Type.TEMPLATE,
+                       Type.LIST)
 
-# name: (removed, kept, same). `same`: for exact ones, an expression the
-# removed one equals (or a pair (a, b) of equal expressions that shows it in
-# context); None where the claim rests on engine semantics or is a design choice.
+
+def wide_grammar(patterns=()):
+    """Core (with use), the functions every rule mentions, two of each kind of sensor."""
+    g = build_grammar(has_use=True,
+                      functions=["raydist", "turn", "rundist", "gap", "aligned", "near", "sees", "not", "and",
+                                 "closest", "all", "equipped", "randomDirection"],
+                      sensors=[("cat", O), ("dog", O), ("n", B), ("m", B), ("w", V), ("p", F)],
+                      templates=["Cat"], patterns=patterns)
+    extra = (Entry("+", OP, V, (V, V)), Entry("averageDirection", OP, V, (F,), binds=True))
+    return type(g)(g.entries + extra, g.goal, g.has_use, g.required, g.patterns)
+
+
+G = wide_grammar()
+
+
+class Built:
+    """A store filled by hand: trees interned children first, in the order
+    given (so ids, the canonical order, are chosen), with no rule applied."""
+
+    def __init__(self, g=G, order=()):
+        self.g = g
+        self.st = Store(g, None)
+        self.ids = {}
+        for text in order:
+            self.intern(parse(text))
+
+    def _parts(self, node):
+        ch = tuple(self.intern(a) for a in node.args)
+        ei = self.g.index[self.g.key_of(node.op)]
+        e = self.g.entries[ei]
+        st = self.st
+        free = node.op == "#0" or (not e.binds and any(st.free[c] for c in ch))
+        mask = 1 << ei
+        for c in ch:
+            mask |= st.mask[c]
+        for bag in st.bags.values():
+            while len(bag) <= node.size:
+                bag.append([])
+        return ei, ch, free, mask
+
+    def intern(self, node):
+        if node not in self.ids:
+            ei, ch, free, mask = self._parts(node)
+            self.ids[node] = self.st._add(ei, ch, node.size, free, mask)
+        return self.ids[node]
+
+    def verdict(self, text, rules):
+        node = text if isinstance(text, Node) else parse(text)
+        ei, ch, free, _ = self._parts(node)
+        return Matcher(self.g, antipatterns=rules).reject(self.st, ei, ch, free, node.size)
+
+
+# rule: (removed, kept, order to intern first)
 EXAMPLES = {
-    "double-negation": ("(not (not hot))", "(not hot)", "hot"),
-    "negated-guard": ("(if (not hot) use (goto goal))", "(if hot use (goto goal))",
-                      "(if hot (goto goal) use)"),
-    "compare-with-itself": ("(< power power)", "(< power 2.5)", "(< 2.5 2.5)"),
-    "equal-to-itself": ("(== goal goal)", "(== goal none)", "(== none none)"),
-    "aligned-with-itself": ("(aligned wind wind)", "(aligned wind (to goal))", "(== none none)"),
-    "self-is-not-none": ("(== self none)", "(== goal none)", "(< 2.5 2.5)"),
-    "self-is-no-sensor": ("(== self goal)", "(== goal none)", None),
-    "constant-comparison": ("(< 2.5 (x2 2.5))", "(< 2.5 power)", "(== none none)"),
-    "alignment-vs-constant": ("(< (alignment wind (to goal)) 2.5)", "(< (alignment wind (to goal)) power)",
-                              "(== none none)"),
-    "gap-beyond-raydist": ("(< (raydist wind) (gap wind))", "(< (gap wind) (raydist wind))", "(< 2.5 2.5)"),
-    "rundist-below-raydist": ("(< (rundist wind cheese) (raydist wind))",
-                              "(< (raydist wind) (rundist wind cheese))", "(< 2.5 2.5)"),
-    "compare-doubled": ("(< (x2 power) (x2 2.5))", "(< (x2 power) 2.5)", "(< power 2.5)"),
-    "commutative-order": ("(* power 2.5)", "(* 2.5 power)", "(* 2.5 power)"),
-    "same-branches": ("(if hot use use)", "(if hot use (goto goal))", "use"),
-    "guard-retest": ("(if hot (if hot use (goto goal)) (goto none))",
-                     "(if hot (if (< power 2.5) use (goto goal)) (goto none))", "(if hot use (goto none))"),
-    "known-comparison": ("(if (< power 2.5) (if (< 2.5 power) use (goto goal)) (goto none))",
-                         "(if (< power 2.5) (goto none) (if (< 2.5 power) use (goto goal)))",
-                         "(if (< power 2.5) (goto goal) (goto none))"),
-    "equal-objects-in-branch": ("(if (== cat goal) (goto goal) use)", "(if (== cat goal) use (goto goal))",
-                                "(if (== cat goal) (goto cat) use)"),
-    "goto-self": ("(goto self)", "(goto goal)", "(go (dir self))"),
-    "use-does-nothing": ("use", "(goto goal)", None),
-    "vector-to-self": ("(to self)", "(to goal)", "(- (to goal) (to goal))"),
-    "vector-of-none": ("(dir none)", "(dir goal)", "(- (to goal) (to goal))"),
-    "undo-rotation": ("(left (right wind))", "(left (left wind))", "wind"),
-    "half-turn-right": ("(right (right wind))", "(right wind)", "(left (left wind))"),
-    "three-quarter-turn": ("(left (left (left wind)))", "(left (left wind))", "(right wind)"),
-    "reversed-offset": ("(left (left (to goal)))", "(left (to goal))", "(from goal)"),
-    "rotated-from": ("(left (from goal))", "(left (to goal))", "(right (to goal))"),
-    "difference-with-itself": ("(- wind wind)", "(- wind (to goal))", "(to self)"),
-    "rotated-difference": ("(- (left wind) (left (to goal)))", "(- (left wind) (to goal))",
-                           "(left (- wind (to goal)))"),
-    "difference-of-from": ("(- (from goal) (from cat))", "(- (to goal) (from cat))", "(- (to cat) (to goal))"),
-    "redundant-difference": ("(- wind (- wind (to goal)))", "(- wind (- (to goal) wind))", "(to goal)"),
-    "maxdirection-without-lambda": ("(maxDirection (raydist wind))", "(maxDirection (raydist #0))",
-                                    "(dir self)"),
-    "scaled-lambda-term": ("(x2 (raydist #0))", "(x2 (raydist wind))",
-                           ("(maxDirection (* (gap #0) (x2 (raydist #0))))",
-                            "(maxDirection (* (gap #0) (raydist #0)))")),
-    "rotated-lambda": ("(maxDirection (raydist (left #0)))", "(maxDirection (raydist (- (left #0) #0)))", None),
-    "maxdirection-alignment": ("(maxDirection (alignment #0 wind))",
-                               "(maxDirection (* (raydist #0) (alignment #0 wind)))", None),
-    "product-of-doubled": ("(* (x2 power) power)", "(x2 (* power power))", "(x2 (* power power))"),
-    "product-association": ("(* (* power power) 2.5)", "(* 2.5 (* power power))", None),
-    "self-alignment": ("(alignment wind wind)", "(alignment wind (to goal))", None),
-    "self-distance": ("(distance goal goal)", "(distance self goal)", None),
-    "distance-to-none": ("(distance goal none)", "(distance goal self)", None),
-    "perpendicular": ("(alignment wind (left wind))", "(alignment wind (left (to goal)))", None),
-    "rotate-both": ("(alignment (left wind) (left (to goal)))", "(alignment (left wind) (to goal))", None),
-    "opposite-offsets": ("(aligned (to goal) (from goal))", "(aligned (to goal) (from cat))", None),
-    "equipped-distance": ("(distance (equipped self) goal)", "(distance self goal)", None),
-    "equipped-offset": ("(to (equipped goal))", "(to goal)", None),
-    "equipped-of-equipped": ("(equipped (equipped self))", "(equipped self)", None),
-    "equipped-none": ("(equipped none)", "(equipped goal)", "none"),
+    "free-var-action": (["(go #0)", "(if n (go (raydist #0)) use)"], ["(go (maxDirection (raydist #0)))"], ()),
+    "binder-needs-var": (["(maxDirection (raydist (dir self)))"], ["(maxDirection (raydist #0))"], ()),
+    "if-condition": (["(if (not n) (goto cat) use)", "(if true (goto cat) use)", "(if false use (goto cat))"],
+                     ["(if n (goto cat) use)"], ()),
+    "if-same-branches": (["(if n (goto cat) (goto cat))"], ["(if n (goto cat) (goto dog))"], ()),
+    "if-branch-has-condition": (["(if n (goto cat) (if n (goto dog) use))",
+                                 "(if (== none cat) (if (== none cat) use (goto dog)) use)",
+                                 "(if (and n m) (goto cat) (if m use (goto dog)))"],
+                                ["(if n (goto cat) (if m (goto dog) use))", "(if (and n m) (goto cat) use)"], ()),
+    "if-nested-branch": (["(if n (if m (goto cat) (goto dog)) (goto dog))",
+                          "(if n use (if m use (goto dog)))"],
+                         ["(if n (if m (goto cat) (goto dog)) use)"], ()),
+    "if-nested-condition": (["(if n (if n (goto cat) (goto dog)) use)", "(if n use (if n (goto cat) use))"],
+                            ["(if n (if m (goto cat) (goto dog)) use)"], ()),
+    "if-both-turn": (["(if n (turn (dir self)) (turn (left (dir self))))"], ["(if n (turn (dir self)) (goto cat))"],
+                     ()),
+    "if-none-goto": (["(if (== none cat) (goto cat) use)"], ["(if (== none cat) (goto dog) use)"], ()),
+    "if-none-then-uses": (["(if (== none cat) (go (to cat)) use)", "(if (== none cat) (goto cat) use)"],
+                          ["(if (== none cat) use (go (to cat)))", "(if (== none dog) (go (to cat)) use)"], ()),
+    "if-twin-same-then": (["(if n (if m (goto cat) use) (if m (goto cat) (goto dog)))"],
+                          ["(if n (if m (goto cat) use) (if m (goto dog) use))"], ()),
+    "if-twin-order": (["(if n (if m (goto cat) use) (if m (goto dog) use))"],
+                      ["(if m (if n (goto cat) use) (if n (goto dog) use))"], ("n", "m")),
+    "go-to": (["(go (to cat))"], ["(go (from cat))", "(go (left (to cat)))"], ()),
+    "goto-target": (["(goto self)", "(goto none)", "(goto (equipped cat))"], ["(goto cat)"], ()),
+    "turn-target": (["(turn (dir cat))", "(turn (to cat))", "(turn (left (dir cat)))"],
+                    ["(turn (dir self))", "(turn (right (dir self)))", "(turn (left (dir self)))"], ()),
+    "not-argument": (["(not (not n))", "(not (== cat dog))", "(not (< p constant))", "(not true)"],
+                     ["(not n)", "(not (aligned w (to cat)))"], ()),
+    "eq-order": (["(== dog cat)", "(== cat cat)"], ["(== cat dog)"], ("cat", "dog")),
+    "eq-self": (["(== self cat)", "(== cat self)"], ["(== none cat)"], ()),
+    "eq-both-closest": (["(== (closest self Cat all) (closest cat Cat all))"], ["(== cat (closest self Cat all))"],
+                        ()),
+    "less-order": (["(< p constant)", "(< p p)"], ["(< constant p)"], ("constant", "p")),
+    "less-x2-x2": (["(< (x2 p) (x2 constant))"], ["(< p (x2 constant))"], ()),
+    # the original's mirror test repeats the first: (< (alignment ..) (x2 ..)) stays (docs/search.md)
+    "less-x2-alignment": (["(< (x2 p) (alignment #0 w))"], ["(< (alignment #0 w) (x2 p))"], ()),
+    "less-distance-alignment": (["(< (distance self cat) (alignment #0 w))"],
+                                ["(< (alignment #0 w) (distance self cat))"], ()),
+    "less-constant-x2-distance": (["(< constant (x2 (distance self cat)))", "(< (x2 (distance self cat)) constant)"],
+                                  ["(< constant (x2 p))", "(< constant (distance self cat))"], ()),
+    "less-square": (["(< p (square (alignment #0 w)))", "(< (square p) p)"], ["(< p (alignment #0 w))"], ()),
+    "less-gap": (["(< p (gap w))", "(< (gap w) p)"], ["(< p (raydist w))"], ()),
+    "less-doubled-self": (["(< p (x2 p))", "(< (x2 p) p)"], ["(< constant (x2 p))"], ()),
+    "aligned-order": (["(aligned (dir self) w)"], ["(aligned w (dir self))"], ("w", "(dir self)")),
+    "aligned-rotated": (["(aligned w (left w))", "(aligned (right w) (to cat))"], ["(aligned w (to cat))"], ()),
+    "aligned-difference": (["(aligned w (- w (to cat)))"], ["(aligned w (to cat))"], ()),
+    "near-order": (["(near dog cat)"], ["(near cat dog)"], ("cat", "dog")),
+    "near-none": (["(near none cat)", "(near cat none)"], ["(near self cat)"], ()),
+    "near-equipped": (["(near cat (equipped dog))"], ["(near cat dog)"], ()),
+    "sees-none": (["(sees self none)", "(sees none cat)"], ["(sees self cat)"], ()),
+    "sees-same": (["(sees cat cat)"], ["(sees dog cat)", "(sees cat dog)"], ()),
+    "mul-order": (["(* (gap #0) (raydist #0))"], ["(* (raydist #0) (gap #0))"], ("(raydist #0)", "(gap #0)")),
+    "mul-needs-var": (["(* (raydist #0) p)", "(* p (gap #0))"], ["(* (raydist #0) (gap #0))"], ()),
+    "mul-square-self": (["(* (alignment #0 w) (square (alignment #0 w)))",
+                         "(* (square (alignment #0 w)) (alignment #0 w))"],
+                        ["(* (alignment #0 w) (square (alignment #0 (dir self))))"], ()),
+    "mul-x2-self": (["(* (raydist #0) (x2 (raydist #0)))", "(* (x2 (raydist #0)) (raydist #0))"],
+                    ["(* (raydist #0) (x2 (gap #0)))"], ()),
+    "mul-assoc-right": (["(* (gap #0) (* (raydist #0) (alignment #0 w)))"],
+                        ["(* (raydist #0) (* (gap #0) (alignment #0 w)))"],
+                        ("(raydist #0)", "(gap #0)", "(alignment #0 w)")),
+    "mul-assoc-left": (["(* (* (raydist #0) (gap #0)) (alignment #0 w))"],
+                       ["(* (raydist #0) (* (gap #0) (alignment #0 w)))"], ()),
+    "mul-x2": (["(* (x2 (raydist #0)) (gap #0))", "(* (raydist #0) (x2 (gap #0)))"], ["(* (raydist #0) (gap #0))"],
+               ()),
+    "mul-constant": (["(* constant (raydist #0))"], ["(* (raydist #0) (gap #0))"], ()),
+    "square-argument": (["(square p)", "(square (x2 p))"], ["(square (alignment #0 w))"], ()),
+    "distance-order": (["(distance dog cat)"], ["(distance cat dog)"], ("cat", "dog")),
+    "distance-none": (["(distance none cat)", "(distance cat none)"], ["(distance self cat)"], ()),
+    # unreachable by types (distance takes objects), kept as the original has it
+    "distance-nested": (["(distance (distance self cat) dog)"], ["(distance self cat)"], ()),
+    "alignment-order": (["(alignment w #0)"], ["(alignment #0 w)"], ("#0", "w")),
+    "alignment-var": (["(alignment w (to cat))"], ["(alignment #0 (to cat))", "(alignment (to cat) #0)"], ()),
+    "alignment-contains": (["(alignment #0 (left #0))", "(alignment (- w #0) #0)"], ["(alignment #0 (to cat))"],
+                           ()),
+    "gap-var": (["(gap w)"], ["(gap #0)", "(gap (left #0))"], ()),
+    "ray-maxdirection": (["(raydist (maxDirection (raydist #0)))", "(gap (left (maxDirection (raydist #0))))",
+                          "(rundist (maxDirection (raydist #0)) Cat)"], ["(raydist (dir self))"], ()),
+    "ray-difference": (["(raydist (- w (to cat)))", "(rundist (- w (to cat)) Cat)", "(gap (- #0 w))"],
+                       ["(raydist w)", "(rundist (left w) Cat)"], ()),
+    "x2-argument": (["(x2 (x2 p))", "(x2 (gap #0))", "(x2 (square p))", "(x2 (alignment #0 w))"],
+                    ["(x2 p)", "(x2 (raydist w))"], ()),
+    "rotate-argument": (["(left #0)", "(right (left w))", "(left (from cat))", "(left randomDirection)",
+                         # the parser reads an unknown head as a template test: build it
+                         Node("right", (Node("averageDirection", (parse("(raydist #0)"),)),))], ["(left (to cat))", "(right (dir self))"], ()),
+    "right-of-difference": (["(right (- w (to cat)))"], ["(left (- w (to cat)))"], ()),
+    "rotate-rotated-difference": (["(left (- (left w) (to cat)))", "(right (- (right w) w))"],
+                                  ["(left (- w (to cat)))"], ()),
+    "dir-argument": (["(dir none)", "(dir (equipped cat))"], ["(dir cat)", "(dir self)"], ()),
+    "offset-argument": (["(to self)", "(from none)", "(to (equipped cat))"], ["(to cat)", "(from dog)"], ()),
+    "maxdirection-needs-ray": (["(maxDirection (alignment #0 w))"],
+                               ["(maxDirection (raydist #0))", "(maxDirection (* (alignment #0 w) (gap #0)))"], ()),
+    "maxdirection-root": (["(maxDirection (x2 (raydist #0)))", "(maxDirection (square (alignment #0 w)))"],
+                          ["(maxDirection (raydist #0))"], ()),
+    "maxdirection-nested": (["(maxDirection (raydist (maxDirection (raydist #0))))"],
+                            ["(maxDirection (raydist #0))"], ()),
+    "minus-same": (["(- w w)"], ["(- w (to cat))"], ()),
+    "minus-nested": (["(- w (- w (to cat)))", "(- (+ w w) (to cat))"], ["(- w (to cat))"], ()),
+    "minus-from-first": (["(- (from cat) w)"], ["(- w (from cat))"], ()),
+    "minus-rotated-self": (["(- w (left w))", "(- (left w) w)", "(- (right w) w)"], ["(- (left w) (to cat))"], ()),
+    "minus-rotated-second": (["(- (to cat) (left w))", "(- w (right (to cat)))"], ["(- (left w) (to cat))"], ()),
+    "minus-random": (["(- w randomDirection)", "(- randomDirection w)"], ["(- w (to cat))"], ()),
+    "minus-right-right": (["(- (right w) (right (to cat)))"], ["(- (left w) (right (to cat)))"], ()),
+    "minus-to-from": (["(- (to cat) (from cat))", "(- (from cat) (to cat))"], ["(- (to cat) (from dog))"], ()),
+    "minus-rotated-difference": (["(- (left (- w (to cat))) w)"], ["(- (left w) (to cat))"], ()),
+    # ours
+    "dead-free-var": (["(< (raydist #0) p)", "(aligned #0 w)", "(not (aligned #0 w))"],
+                      ["(< (raydist w) p)", "(raydist #0)", "(left #0)"], ()),
 }
-FACTS = {"use-does-nothing": {"has_use": False}}
 
 
-def typed(text):
-    """Parse and type-check an example (inside a maxDirection when it uses #0)."""
-    node = parse(text)
-    try:
-        typecheck(node, SIG, expected=None)
-    except DslError:
-        for wrap in ("(maxDirection {})", "(maxDirection (raydist {}))"):
-            try:
-                typecheck(parse(wrap.format(text)), SIG, expected=None)
-                return node
-            except DslError:
-                pass
-        raise
-    return node
-
-
-def only(name, facts=None):
-    return AntipatternSet([by_name(name)], facts=facts if facts is not None else FACTS.get(name, {}))
-
-
-def test_every_antipattern_has_examples_and_there_are_dozens():
+def test_every_rule_has_an_example():
     assert set(EXAMPLES) == set(NAMES)
-    assert len(NAMES) >= 36
-    kinds = {p.kind for p in ANTIPATTERNS}
-    assert kinds == {"exact", "design"}
-    assert any(p.context for p in ANTIPATTERNS)
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_removes_its_example_and_keeps_the_neighbour(name):
-    removed, kept, _same = EXAMPLES[name]
-    aps = only(name)
-    assert aps.which(typed(removed)) == [name]
-    assert aps.which(typed(kept)) == []
-    assert aps.check(typed(removed)) == name and aps.counts[name] == 1
+def test_what_each_rule_removes_and_keeps(name):
+    removed, kept, order = EXAMPLES[name]
+    rule = by_name(name)
+    for text in removed:
+        assert Built(order=order).verdict(text, [rule]) == name, text
+    for text in kept:
+        assert Built(order=order).verdict(text, [rule]) is None, text
 
 
-# --- the exact ones are equivalences ---------------------------------------------------
-
-def random_world(seed):
-    rng = np.random.default_rng(seed)
-    circles, boxes = random_bodies(rng, templates=1)
-    wind = (0.0, 0.0) if rng.random() < 0.2 else (float(rng.normal()), float(rng.normal()))
-    sensors = {"goal": 1, "cat": int(rng.integers(1, 3)) if rng.random() < 0.8 else None,
-               "hot": bool(rng.random() < 0.5), "power": float(rng.choice([2.5, rng.uniform(0, 6)])),
-               "wind": wind}
-    return ToyWorld(circles, boxes, set(), ray_range=20.0), sensors
-
-
-def same_value(a, b):
-    if isinstance(a, tuple) and len(a) == 4:      # an action
-        return a[2:] == b[2:] and a[0] == pytest.approx(b[0], abs=1e-9) and a[1] == pytest.approx(b[1], abs=1e-9)
-    if isinstance(a, tuple):
-        return a == pytest.approx(b, abs=1e-9)
-    if isinstance(a, float):
-        return a == pytest.approx(b, rel=1e-12, abs=1e-12)
-    return a == b
-
-
-EXACT_WITH_CHECK = [n for n in NAMES if by_name(n).kind == EXACT and EXAMPLES[n][2] is not None]
-
-
-@pytest.mark.parametrize("name", EXACT_WITH_CHECK)
-def test_exact_antipatterns_lose_nothing(name):
-    removed, _kept, same = EXAMPLES[name]
-    a, b = same if isinstance(same, tuple) else (removed, same)
-    a, b = typed(a), typed(b)
-    rng = np.random.default_rng(7)
-    for seed in range(150):
-        w, sensors = random_world(seed)
-        lam = None
-        if any(n.op == "#0" for n in a.walk()):
-            t = rng.uniform(0, 2 * math.pi)
-            lam = (math.cos(t), math.sin(t))
-        va = evaluate(a, ToyPerception(w, 0, sensors), SIG, lam)
-        vb = evaluate(b, ToyPerception(w, 0, sensors), SIG, lam)
-        assert same_value(va, vb), (seed, to_text(a), va, to_text(b), vb)
-
-
-def test_exact_antipatterns_not_checked_semantically_are_the_engine_ones():
-    unchecked = {n for n in NAMES if by_name(n).kind == EXACT and EXAMPLES[n][2] is None}
-    assert unchecked == {"self-is-no-sensor", "use-does-nothing"}
-
-
-# --- the set ------------------------------------------------------------------------------
-
-def test_use_antipattern_depends_on_the_game():
-    assert only("use-does-nothing", {"has_use": False}).which(Node("use")) == ["use-does-nothing"]
-    assert only("use-does-nothing", {"has_use": True}).which(Node("use")) == []
-
-
-def test_context_sensitive_guard_is_found_at_any_depth():
-    aps = only("guard-retest")
-    deep = typed("(if hot (if (< power 2.5) use (if (aligned wind (to goal)) (goto cat) (if hot use (goto goal)))) "
-                 "(goto none))")
-    assert aps.which(deep) == ["guard-retest"]
-    other = typed("(if (< power 2.5) (if (aligned wind (to goal)) (goto cat) (if hot use (goto goal))) (goto none))")
-    assert aps.which(other) == []
-
-
-def test_switching_off_lets_an_expression_through():
-    def cands(disabled):
-        ap = AntipatternSet(ANTIPATTERNS, disabled=disabled)
-        return {to_text(n) for n in Enumerator(Grammar.of(SIG), ap).candidates(4)}, ap
-    on, ap_on = cands(())
-    off, ap_off = cands(("vector-to-self",))
-    assert "(go (to self))" in off and "(go (to self))" not in on
-    assert ap_on.counts["vector-to-self"] == 2 and ap_off.counts["vector-to-self"] == 0
-    assert on < off
-
-
-def test_counts_account_for_everything_removed():
-    ap = AntipatternSet(ANTIPATTERNS)
-    enum = Enumerator(Grammar.of(SIG), ap).build(6)
-    assert ap.pruned == enum.considered - sum(enum.built) > 0
-    assert ap.counts["commutative-order"] > 0
-
-
-def test_nothing_kept_contains_a_removed_subexpression():
-    ap = AntipatternSet(ANTIPATTERNS)
-    enum = Enumerator(Grammar.of(SIG), ap).build(6)
-    for lists in enum.bank.values():
-        for lst in lists:
-            for node in lst:
-                for sub in node.walk():
-                    assert not ap.which(sub), (to_text(node), to_text(sub))
-
-
-def test_bad_definitions_are_refused():
-    with pytest.raises(ValueError):
-        Schema("x", "maybe", "a reason", texts=("(not _)",))
-    with pytest.raises(ValueError):
-        Schema("x", "exact", "two\nlines", texts=("(not _)",))
-    with pytest.raises(ValueError):
-        Schema("x", "exact", "root is a variable", texts=("?A",))
-    with pytest.raises(ValueError):
-        Predicate("x", "exact", "no ops", test=lambda n: True)
-    with pytest.raises(ValueError):
-        AntipatternSet([by_name("goto-self"), by_name("goto-self")])
+def test_the_list_is_data():
+    assert len(NAMES) == len(set(NAMES))
+    for r in ANTIPATTERNS:
+        assert r.origin in (ORIGINAL, OURS) and r.reason and "\n" not in r.reason
+    assert OURS_NAMES == ("dead-free-var",)
+    assert [r.name for r in ANTIPATTERNS if not r.switchable] == ["free-var-action"]
+    # the original's rules come first, in ExpressionIsGood's order
+    origins = [r.origin for r in ANTIPATTERNS]
+    assert origins == sorted(origins, key=lambda o: o == OURS)
     with pytest.raises(KeyError):
-        AntipatternSet(ANTIPATTERNS, disabled=("no-such-pattern",))
+        by_name("bogus")
 
 
-def test_schema_variables_must_agree():
-    ap = AntipatternSet([Schema("same-sides", "exact", "test", texts=("(- ?A ?A)",))])
-    assert ap.which(parse("(- wind wind)")) == ["same-sides"]
-    assert ap.which(parse("(- wind (to goal))")) == []
+def test_less_mirrors_kept_as_the_original():
+    # the two `<` rules whose mirror test is a duplicate in ExpressionIsGood:
+    # only one orientation is rejected, so node counts match the original's
+    original = Matcher(G, ours=False).active
+    for text in ("(< (alignment #0 w) (x2 p))", "(< (alignment #0 w) (distance self cat))"):
+        assert Built().verdict(text, original) is None
+        # an alignment always reads #0 (alignment-var), so either orientation is
+        # a bool with #0 free, in no program: no candidate depends on the choice
+        assert Built().verdict(text, Matcher(G).active) == "dead-free-var"
+
+
+def test_switching_rules_off():
+    g = G
+    assert "go-to" not in Matcher(g, disabled=("go-to",)).names()
+    assert not set(OURS_NAMES) & set(Matcher(g, ours=False).names())
+    assert Matcher(g, enabled=False).names() == ["free-var-action"]
+    with pytest.raises(KeyError, match="bogus"):
+        Matcher(g, disabled=("bogus",))
+    with pytest.raises(ValueError, match="cannot be switched off"):
+        Matcher(g, disabled=("free-var-action",))
+
+
+def test_game_patterns_remove_every_tree_containing_them():
+    # a pattern naming what the grammar lacks (here the template test's
+    # getTemplate) can equal nothing: reported, not applied
+    g = wide_grammar(patterns=(parse("(== none cat)"), parse("(dir cat)"), parse("(Cat cat)")))
+    m = Matcher(g)
+    assert m.unmatchable == ["(== Cat (getTemplate cat))"]
+    assert m.names()[:2] == ["pattern (== none cat)", "pattern (dir cat)"]
+    st = Store(g, m).build(5)
+    texts = {st.text(i) for i in range(len(st.key))}
+    assert "(== none dog)" in texts and "(dir dog)" in texts
+    assert not any("(== none cat)" in t or "(dir cat)" in t for t in texts)
+    assert m.counts["pattern (== none cat)"] == 1 and m.counts["pattern (dir cat)"] == 1
+    off = Store(g, Matcher(g, disabled=(PATTERNS,))).build(3)
+    assert "(dir cat)" in {off.text(i) for i in range(len(off.key))}
+
+
+def test_a_pattern_is_checked_before_the_rules():
+    g = wide_grammar(patterns=(parse("(goto self)"),))
+    # goto-target removes it too; the pattern comes first and is credited
+    assert Built(g).verdict("(goto self)", Matcher(g).active) == "pattern (goto self)"
+    assert Built(G).verdict("(goto self)", Matcher(G).active) == "goto-target"
+
+
+def test_disabling_a_rule_adds_its_candidates():
+    g = build_grammar(has_use=False, functions=["raydist"], sensors=[("cat", O)], templates=["Cat"])
+
+    def cands(**kw):
+        st = Store(g, Matcher(g, **kw), max_length=4)
+        f = CandidateFilter(g)
+        return [st.text(i) for i in st.actions() if f.reason(st, i) is None]
+
+    on, off = cands(), cands(disabled=("go-to", "goto-target"))
+    assert "(go (to cat))" not in on and "(go (to cat))" in off
+    assert "(goto self)" in off and "(goto self)" not in on
+    assert set(on) < set(off)
+
+
+def test_core_and_function_rows_are_taken_from_the_dsl_table():
+    assert [e.name for e in core_entries(True)][:3] == ["#0", "use", "go"]
+    assert function_entry("rundist").args == (V, T)

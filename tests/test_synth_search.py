@@ -1,275 +1,318 @@
-"""The static filter, the evaluator (minimum over seeds, early termination,
-the in-rollout bound, seed order) and the search: early termination never
-changes the result, and every backend and worker count finds the same best."""
+"""The whole-policy filters, the seed order, and the search against an
+independent serial re-statement of the original's Search.BottomUp: the
+same rollouts one by one with one worker, and the same discoveries, best per
+length and best for any backend and worker count, with and without early
+termination. Games are hand-built GameSpecs and a stub engine whose scores
+are a fixed function of program and seed (with many ties)."""
+import hashlib
+import json
 import math
+import time
 
+import numpy as np
 import pytest
 
-from beyond_grid.game import Game
-from beyond_grid.registry import load_game_spec
-from beyond_grid.spec import parse_spec
-from dsl.syntax import parse, to_text
-from synth.antipatterns import ANTIPATTERNS
-from synth.enumerate import Enumerator, Grammar
-from synth.evaluate import Evaluator, Rollout, SeedOrder, out_of_race
-from synth.filter import NO_MOVEMENT, NO_USE, StaticFilter
-from synth.patterns import AntipatternSet
+from dsl.syntax import parse, size
+from dsl.types import Type
+from synth.enumerate import Store
+from synth.evaluate import SeedStats
+from synth.filter import CandidateFilter, NO_MOVEMENT, NO_USE, TOO_SHORT, missing
+from synth.grammar import search_grammar
+from synth.matcher import Matcher
+from synth.record import Recorder
 from synth.search import SearchConfig, search
+from tests.test_synth_enumerate import spec
 
-# A small, short Chase: 240 frames, 3 seeds; the first 34 candidates (sizes up
-# to 6) hold several improvements, ties and candidates cut on different seeds.
-TINY = """
-name: TinyChase
-summary: a small, short Chase for the search tests
-frames: 240
-seeds: 3
-arena: {size: [10, 10]}
-level:
-  - boxes: {count: 1, size: [[1, 2], [1, 2]], margin: 1.0}
-objects:
-  - name: robot
-    shape: cylinder
-    radius: 0.5
-    character:
-      speed: 3.0
-      turn_rate: 180
-      controller: policy
-      sensors:
-        target: {nearest: target}
-  - name: target
-    shape: sphere
-    radius: 0.45
-    spawn: {away_from: {object: robot, distance: 3}}
-    character:
-      speed: 1.5
-      turn_rate: 360
-      controller: {builtin: wander, turn_every: [20, 60], avoid: 1.5}
-events:
-  - on: contact
-    between: [robot, target]
-    cooldown: 5
-    do:
-      - reward: 1
-reward_per_frame: 1
-"""
-SIZE = 6
+O, B = Type.OBJECT, Type.BOOL
+MAX = 7
 
 
-@pytest.fixture(scope="module")
-def tiny():
-    return parse_spec(TINY, "tinychase.yaml")
+# --- a stub engine -----------------------------------------------------------------
+
+def stub_score(program: str, seed: int) -> float:
+    h = hashlib.md5(f"{program}|{seed}".encode()).digest()
+    return float(h[0] % 5 + min(size(parse(program)), 6) // 2)
 
 
-@pytest.fixture(scope="module")
-def brute(tiny):
-    """Every candidate scored on every seed, the slow obvious way."""
-    game = Game(tiny)
-    ap = AntipatternSet(ANTIPATTERNS, facts={"has_use": tiny.has_use})
-    filt = StaticFilter(tiny.has_use)
-    rows = []
-    for node in Enumerator(Grammar.of(tiny.signature()), ap).candidates(SIZE):
-        if filt.reject(node) is None:
-            rows.append((to_text(node), game.evaluate(to_text(node))["scores"]))
-    game.close()
-    return rows
+class _Episode:
+    def __init__(self, program, seed, delay):
+        self.program, self.seed, self.delay, self.frame = program, seed, delay, 0
+
+    def run(self, stop=None):
+        if self.delay:
+            time.sleep(self.delay)
+        self.frame = 100
+        if "rundist" in self.program and self.seed == 5:
+            raise RuntimeError("stub engine failure")
+        return stub_score(self.program, self.seed)
 
 
-def run(tiny, **kw):
-    kw.setdefault("max_size", SIZE)
+class StubGame:
+    delay = 0.0
+
+    def compile(self, text):
+        if "(left (dir cat))" in text:
+            raise ValueError("stub compile refusal")
+        return text
+
+    def episode(self, seed, policy):
+        return _Episode(policy, seed, self.delay)
+
+
+class SlowGame(StubGame):
+    delay = 0.02
+
+
+def stub_factory(source, file):
+    return StubGame()
+
+
+def slow_factory(source, file):
+    return SlowGame()
+
+
+def score_of(program, seed):
+    """What the stub engine gives (errors as -inf)."""
+    if "(left (dir cat))" in program or ("rundist" in program and seed == 5):
+        return -math.inf
+    return stub_score(program, seed)
+
+
+GAME = spec(search={"length": MAX, "max_length": MAX}, policy="(go (left (from cat)))")
+
+
+# --- the original, serially, straight from Search.cs ------------------------------------
+
+def reference(sp, max_len, baseline=True, limit=None):
+    g = search_grammar(sp)
+    st = Store(g, Matcher(g), max_length=max_len, bound=False).build(max_len)
+    filt = CandidateFilter(g)
+    flat = [(st.text(i), st.length[i]) for n in range(1, max_len + 1) for i in st.bags[Type.ACTION][n]
+            if filt.reason(st, i) is None][:limit]
+    seeds = list(sp.seeds)
+    n = len(seeds)
+    f32 = np.float32
+    means, tests = [f32(-1000.0)] * n, [0] * n
+    best = [None] * max_len                       # (min-score, program, index)
+    if baseline:
+        text = sp.policies["original"]
+        b = (min(score_of(text, s) for s in seeds), text, -1)
+        for l in range(size(parse(text)) - 1, max_len):
+            best[l] = b
+    rollouts, mins = 0, []
+    for idx, (text, length) in enumerate(flat):
+        order = sorted(range(n), key=lambda k: (float(means[k]), k))
+        sc = [-math.inf] * n
+        for k in order:
+            score = score_of(text, seeds[k])
+            if score == -math.inf:        # an engine error: the search stops the candidate
+                break
+            sc[k] = score
+            means[k] = f32((means[k] * f32(tests[k]) + f32(score)) / f32(tests[k] + 1))
+            tests[k] += 1
+            rollouts += 1
+            if best[length - 1] is not None and score <= best[length - 1][0]:
+                break
+        m = min(sc)
+        mins.append(m)
+        for l in range(length - 1, max_len):
+            if best[l] is None or m > best[l][0]:
+                best[l] = (m, text, idx)
+    disc, top = [], -math.inf
+    for idx, m in enumerate(mins):
+        if m > top:
+            disc.append((idx, m, flat[idx][0]))
+            top = m
+    return {"flat": flat, "rollouts": rollouts, "discoveries": disc,
+            "by_length": [(l + 1, b[1], b[0]) for l, b in enumerate(best) if b is not None]}
+
+
+def run(sp=GAME, factory=stub_factory, **kw):
     kw.setdefault("heldout", False)
+    kw.setdefault("workers", 1)
     records = []
-    res = search(tiny, SearchConfig(**kw), records.append)
+    res = search(sp, SearchConfig(**kw), records.append, game_factory=factory)
     return res, records
 
 
-# --- static filter ------------------------------------------------------------------------
-
-def test_static_filter():
-    f = StaticFilter(has_use=False)
-    assert f.reject(parse("use")) == NO_MOVEMENT
-    assert f.reject(parse("(if (< 2.5 power) use use)")) == NO_MOVEMENT
-    assert f.reject(parse("(goto target)")) is None
-    g = StaticFilter(has_use=True)
-    assert g.reject(parse("(goto target)")) == NO_USE
-    assert g.reject(parse("(if (< 2.5 (distance self b)) (goto b) use)")) is None
-    assert g.reject(parse("(if (< 2.5 (distance self b)) (go (dir self)) use)")) is None
-    assert (f.counts, g.counts) == ({NO_MOVEMENT: 2, NO_USE: 0}, {NO_MOVEMENT: 0, NO_USE: 1})
-
-
-def test_buttoncheese_candidates_all_press_and_move():
-    spec = load_game_spec("ButtonCheese")
-    assert spec.has_use
-    res = search(spec, SearchConfig(max_size=7, max_candidates=0, heldout=False))
-    assert res.counters["candidates"] == 0 and res.stopped == "candidates"
-    ap = AntipatternSet(ANTIPATTERNS, facts={"has_use": True})
-    f = StaticFilter(True)
-    kept = [n for n in Enumerator(Grammar.of(spec.signature()), ap).candidates(7) if f.reject(n) is None]
-    assert kept and f.counts[NO_USE] > 0 and f.counts[NO_MOVEMENT] > 0
-    for n in kept:
-        ops = {m.op for m in n.walk()}
-        assert "use" in ops and ops & {"go", "goto"}
-
-
-# --- the evaluator ------------------------------------------------------------------------
-
-def test_out_of_race_breaks_ties_by_enumeration_order():
-    assert out_of_race(1.0, 2.0, index=5, best_index=9)
-    assert not out_of_race(2.0, 2.0, index=5, best_index=9)     # earlier: still wins a tie
-    assert out_of_race(2.0, 2.0, index=9, best_index=5)
-    assert not out_of_race(3.0, 2.0, index=9, best_index=5)
-
-
-def test_rollout_stops_only_when_the_bound_says_it_cannot_matter(tiny):
-    ev = Evaluator(tiny.source, tiny.file)
-    full = ev.rollout(Rollout(0, "(goto none)", 1))
-    assert full.done and full.score == 0 and full.frames == 240
-    # 0 points so far + 1 a frame for 239 frames <= 300: no hope, stop at once
-    hopeless = ev.rollout(Rollout(0, "(goto none)", 1, threshold=300))
-    assert not hopeless.done and hopeless.frames == 1 and hopeless.score <= 300
-    # a threshold it can still reach: runs to the end, same score
-    fine = ev.rollout(Rollout(0, "(goto target)", 1, threshold=0))
-    ref = ev.rollout(Rollout(0, "(goto target)", 1))
-    assert fine.done and fine.score == ref.score == 1
-    # strict: a tie with a later best is not out of the race
-    tie = ev.rollout(Rollout(0, "(goto target)", 1, threshold=1, strict=True))
-    assert tie.done and tie.score == 1
-    assert Evaluator(tiny.source, tiny.file, bound_stop=False).rollout(
-        Rollout(0, "(goto none)", 1, threshold=300)).done
-    ev.close()
-
-
-def test_rollout_reports_errors_instead_of_raising(tiny):
-    ev = Evaluator(tiny.source, tiny.file)
-    bad = ev.rollout(Rollout(0, "(goto cat)", 1))
-    assert bad.error and "cat" in bad.error and not bad.done
-
-
-def test_seed_order_learns_hardest_first():
-    order = SeedOrder([1, 2, 3, 4])
-    assert order.order() == (1, 2, 3, 4)
-    order.killed(3)
-    assert order.order() == (3, 1, 2, 4)
-    order.new_best({1: 5.0, 2: 2.0, 3: 4.0, 4: 2.0})
-    assert order.order() == (2, 4, 3, 1)
-    fixed = SeedOrder([1, 2, 3], learned=False)
-    fixed.killed(3)
-    fixed.new_best({1: 9.0, 2: 0.0, 3: 1.0})
-    assert fixed.order() == (1, 2, 3)
-
-
-# --- early termination never changes the result -----------------------------------------------
-
-def expected_best(rows):
-    best = None
-    for i, (text, scores) in enumerate(rows):
-        if best is None or min(scores) > best[2]:
-            best = (i, text, min(scores))
-    return best
-
-
-@pytest.fixture(scope="module")
-def serial(tiny):
-    """The default search in this process: (result, records)."""
-    return run(tiny, workers=0)
-
-
-@pytest.fixture(scope="module")
-def serial_heldout(tiny):
-    """The same with held-out scoring: the reference for other backends."""
-    return summary(run(tiny, workers=0, heldout=True)[0])
-
-
-def test_early_termination_finds_what_full_evaluation_finds(tiny, brute, serial):
-    i, text, score = expected_best(brute)
-    assert score > 0 and len(brute) == 34
-    # the set has ties (the earliest must win them) and more than one improvement
-    assert len({min(s) for _t, s in brute}) < len(brute)
-    assert len({min(s) for _t, s in brute[: i + 1]}) > 2
-    full, _ = run(tiny, workers=0, early_stop=False)
-    fast, records = serial
-    fixed, _ = run(tiny, workers=0, seed_order="fixed", bound_stop=False)
-    for res in (full, fast, fixed):
-        assert (res.best.index, res.best.program, res.best.score) == (i, text, score)
-        assert res.best.scores == {str(s): v for s, v in zip((1, 2, 3), brute[i][1])}
-        assert res.counters["tested"] == len(brute)
-    assert full.counters["rollouts"] == 3 * len(brute)
-    assert fast.counters["rollouts"] < full.counters["rollouts"]
-    assert fast.counters["cut"] > 0
-    # the history: every new best is a real improvement or an earlier tie
-    bests = [r for r in records if r["event"] == "best"]
-    assert bests[-1]["best_program"] == text
-    assert [b["best_score"] for b in bests] == sorted(b["best_score"] for b in bests)
-    assert records[0]["event"] == "start" and records[-1]["event"] == "end"
-
-
-def test_every_new_best_was_scored_in_full(brute, serial):
-    scores = dict(brute)
-    _res, records = serial
-    for r in records:
-        if r["event"] == "best":
-            assert r["scores"] == {str(s): v for s, v in zip((1, 2, 3), scores[r["best_program"]])}
-
-
-# --- any backend, any worker count ------------------------------------------------------------
-
 def summary(res):
-    return (res.best.index, res.best.program, res.best.score, res.best.scores, res.counters["tested"],
-            res.heldout)
+    return ([(d.index, d.score, d.program) for d in res.discoveries],
+            [(r["length"], r["program"], r["score"]) for r in res.by_length],
+            None if res.best is None else (res.best.program, res.best.score))
 
 
-def test_results_are_identical_for_any_worker_count(tiny, serial_heldout):
-    want = serial_heldout
-    assert want[5]["seeds"] == [100001, 100002, 100003]
-    for workers in (1, 2):
-        res, _ = run(tiny, workers=workers, backend="local", heldout=True)
-        assert summary(res) == want, workers
+@pytest.fixture(scope="module")
+def ref():
+    return reference(GAME, MAX)
 
 
-def test_results_are_identical_on_ray(tiny, serial_heldout):
-    pytest.importorskip("ray", reason="Ray is the 'cluster' extra; not installed here")
-    want = serial_heldout
-    res, _ = run(tiny, workers=2, backend="ray", heldout=True)
-    assert summary(res) == want
+@pytest.fixture(scope="module")
+def serial():
+    return run(backend="serial")
 
 
-def test_time_budget_and_candidate_limit_end_the_search(tiny):
-    res, records = run(tiny, workers=1, max_size=None, minutes=0.05)
-    assert res.stopped == "time" and 2.5 <= res.elapsed < 20
-    assert records[-1]["event"] == "end" and records[-1]["stopped"] == "time"
-    res2, _ = run(tiny, workers=0, max_candidates=5)
-    assert res2.stopped == "candidates" and res2.counters["tested"] == 5
+# --- filters and seed order -------------------------------------------------------------
+
+def test_whole_policy_filters_in_the_originals_order():
+    g = search_grammar(spec(on_use="(reward 1)", sensors=(("cat", O, True), ("n", B, False)),
+                            search={"length": 5, "max_length": 6, "min_length": 3}))
+    st = Store(g, Matcher(g)).build(6)
+    filt = CandidateFilter(g)
+    by = {st.text(i): i for i in range(len(st.key))}
+    assert filt.reason(st, by["(goto cat)"]) == TOO_SHORT
+    assert filt.reason(st, by["(go (dir self))"]) == NO_USE
+    assert filt.reason(st, by["(if n use (goto cat))"]) is None
+    assert filt.reason(st, by["(if n use (go (dir self)))"]) == missing("cat")
+    assert filt.reason(st, by["(if n use (turn (dir self)))"]) == NO_MOVEMENT
+    assert filt.reject(st, by["(goto cat)"]) == TOO_SHORT and filt.counts[TOO_SHORT] == 1
+
+
+def test_seed_stats_are_the_originals_running_means():
+    s = SeedStats([3, 4, 5, 6])
+    assert s.order() == (3, 4, 5, 6)                  # all untested: -1000, ties to the lower index
+    s.add(4, 10.0)
+    assert s.order() == (3, 5, 6, 4)                  # seed 4 tested: no longer -1000
+    s.add(3, 20.0)
+    s.add(4, 30.0)                                    # mean (10 + 30) / 2 = 20: tie with seed 3
+    assert s.order() == (5, 6, 3, 4)
+    s.add(5, 1.0 / 3.0)
+    assert s.mean[5] == np.float32(1.0 / 3.0) and s.means()[4] == 20.0
+    assert SeedStats([3, 4], learned=False).order() == (3, 4)
+
+
+# --- the search against the reference ----------------------------------------------------
+
+def test_serial_search_is_the_original_rollout_for_rollout(ref, serial):
+    res, records = serial
+    assert res.stopped == "exhausted"
+    assert res.counters["candidates"] == res.counters["tested"] == len(ref["flat"])
+    assert res.counters["rollouts"] == ref["rollouts"]
+    assert res.counters["baseline_rollouts"] == len(GAME.seeds)
+    disc, by_length, best = summary(res)
+    assert disc == ref["discoveries"]
+    assert by_length == ref["by_length"]
+    assert res.baseline.program == "(go (left (from cat)))" and res.baseline.size == 4
+    assert [d.tests for d in res.discoveries] == [d.index + 1 for d in res.discoveries]
+    assert res.counters["errors"] > 0          # compile refusals and engine failures were recorded
+
+
+@pytest.mark.parametrize("backend, workers", [("local", 1), ("local", 3)])
+def test_every_worker_count_finds_the_same(ref, serial, backend, workers):
+    res, _ = run(backend=backend, workers=workers)
+    assert summary(res) == summary(serial[0])
+    assert res.counters["tested"] == len(ref["flat"])
+    if workers == 1:
+        assert res.counters["rollouts"] == ref["rollouts"]
+
+
+def test_ray_finds_the_same(serial):
+    pytest.importorskip("ray")
+    res, _ = run(backend="ray", workers=2)
+    assert summary(res) == summary(serial[0])
+
+
+def test_early_termination_changes_nothing_but_the_work(serial):
+    full, _ = run(backend="serial", early_stop=False)
+    assert summary(full) == summary(serial[0])
+    res = serial[0]
+    assert res.counters["rollouts"] < full.counters["rollouts"]
+    assert full.counters["cut"] == full.counters["errors"]
+
+
+def test_without_the_baseline():
+    res, records = run(backend="serial", baseline=False)
+    ref = reference(GAME, MAX, baseline=False)
+    assert summary(res)[:2] == (ref["discoveries"], ref["by_length"])
+    assert res.baseline is None and not [r for r in records if r["event"] == "baseline"]
+    assert res.counters["rollouts"] == ref["rollouts"]
+
+
+def test_a_strong_baseline_stands():
+    sp = spec(search={"length": 5, "max_length": 5}, policy="(go (left (from cat)))")
+    ref = reference(sp, 5)
+    res, _ = run(sp, backend="serial")
+    assert summary(res)[:2] == (ref["discoveries"], ref["by_length"])
+    assert res.counters["rollouts"] == ref["rollouts"]
+    if res.best.source == "baseline":
+        assert all(d.score <= res.baseline.score for d in res.discoveries if d.size >= res.baseline.size)
+
+
+def test_a_baseline_longer_than_the_bound_is_neither_threshold_nor_best():
+    long = "(if (== none cat) (go (dir self)) (if (< constant (distance self cat)) (goto cat) (go (from cat))))"
+    sp = spec(search={"length": MAX, "max_length": MAX}, policy=long)
+    ref = reference(sp, MAX)
+    res, _ = run(sp, backend="serial")
+    assert res.baseline.size == 18 and res.best.source == "search"
+    assert summary(res)[:2] == (ref["discoveries"], ref["by_length"])
+    assert res.counters["rollouts"] == ref["rollouts"]
+    assert all(r["source"] == "search" for r in res.by_length)
+
+
+def test_candidate_cap_is_a_prefix_of_the_search():
+    res, _ = run(backend="local", workers=2, max_candidates=15)
+    ref = reference(GAME, MAX, limit=15)
+    assert res.stopped == "candidates" and res.counters["tested"] == 15
+    assert summary(res)[:2] == (ref["discoveries"], ref["by_length"][:len(summary(res)[1])])
+
+
+def test_a_time_budget_settles_a_prefix():
+    res, _ = run(factory=slow_factory, backend="local", workers=2, minutes=0.01, max_size=9)
+    assert res.stopped == "time"
+    k = res.counters["tested"]
+    assert 0 < k
+    ref = reference(spec(search={"length": 9, "max_length": 9}, policy="(go (left (from cat)))"), 9, limit=k)
+    assert [(d.index, d.score) for d in res.discoveries] == [(i, m) for i, m, _ in ref["discoveries"]]
+
+
+def test_records_and_held_out_seeds(serial):
+    res, records = run(backend="serial", heldout=True)
+    events = [r["event"] for r in records]
+    assert events[0] == "start" and events[1] == "baseline" and events[-1] == "end"
+    bests = [r for r in records if r["event"] == "best"]
+    scores = [records[1]["score"]] + [r["best_score"] for r in bests]
+    assert scores == sorted(set(scores))          # each a strict improvement on the last
+    assert res.best.program == (bests[-1]["best_program"] if bests else res.baseline.program)
+    assert res.heldout["seeds"] == GAME.heldout_seeds(len(GAME.seeds))
+    assert res.heldout["min"] == min(score_of(res.best.program, s) for s in res.heldout["seeds"])
+    assert records[0]["grammar"][:3] == ["#0", "go", "goto"]
+    json.dumps(res.to_json())                     # no infinities left
+    errors = [r for r in records if r["event"] == "error"]
+    assert any("compile" in r["error"] for r in errors) and any("rollout" in r["error"] for r in errors)
+
+
+def test_recorder_writes_history_best_and_summary(tmp_path):
+    rec = Recorder(tmp_path / "out", quiet=True)
+    res = search(GAME, SearchConfig(backend="serial", heldout=False), rec, game_factory=stub_factory)
+    files = rec.finish(res, picture=False)
+    lines = [json.loads(x) for x in (tmp_path / "out" / "history.jsonl").read_text().splitlines()]
+    assert lines[0]["event"] == "start" and lines[-1]["event"] == "end"
+    assert (tmp_path / "out" / "best.dsl").read_text().strip() == res.best.program
+    summary_json = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary_json["best"]["program"] == res.best.program
+    assert len(summary_json["discoveries"]) == len(res.discoveries)
+    assert str(tmp_path / "out" / "progress.png") in files
+
+
+def test_recorder_lines_and_a_baseline_that_is_no_best(tmp_path):
+    import io
+    long = "(if (== none cat) (go (dir self)) (if (< constant (distance self cat)) (goto cat) (go (from cat))))"
+    stream = io.StringIO()
+    rec = Recorder(tmp_path / "o", stream=stream)
+    res = search(spec(policy=long), SearchConfig(backend="serial", heldout=False, snapshot_every=1e9), rec,
+                 game_factory=stub_factory)
+    rec.finish(res, picture=False)
+    lines = stream.getvalue().splitlines()
+    assert "BASELINE" in lines[0] and "(size 18)" in lines[0]
+    assert any(" NEW " in x for x in lines[1:])
+    assert (tmp_path / "o" / "best.dsl").read_text().strip() == res.best.program != long
 
 
 def test_config_is_checked():
-    with pytest.raises(ValueError):
-        SearchConfig().check()                      # no end
-    with pytest.raises(ValueError):
-        SearchConfig(max_size=0).check()
-    with pytest.raises(ValueError):
-        SearchConfig(minutes=-1).check()
-    with pytest.raises(ValueError):
-        SearchConfig(max_size=3, seed_order="random").check()
-    assert math.isfinite(SearchConfig(max_size=3).max_size)
-
-
-def test_a_dead_worker_is_reported(tiny):
-    import os
-    import signal as sig
-    from synth.pool import ForkPool, PoolError
-    pool = ForkPool(tiny.source, tiny.file, workers=1)
-    try:
-        os.kill(pool._procs[0].pid, sig.SIGKILL)
-        pool._procs[0].join(5)
-        pool.submit(Rollout(0, "(goto target)", 1))
-        with pytest.raises(PoolError, match="died"):
-            pool.next(timeout=0.2)
-    finally:
-        pool.close()
-
-
-def test_ray_backend_without_ray_says_how_to_get_it(tiny, monkeypatch):
-    import sys
-    from synth.pool import PoolError, make_pool
-    monkeypatch.setitem(sys.modules, "ray", None)     # `import ray` now fails
-    with pytest.raises(PoolError, match=r"beyond-grid\[cluster\]"):
-        make_pool("ray", tiny.source, tiny.file, 2)
+    with pytest.raises(ValueError, match="--minutes"):
+        SearchConfig(minutes=0).check()
+    with pytest.raises(ValueError, match="--seed-order"):
+        SearchConfig(seed_order="random").check()
+    with pytest.raises(ValueError, match="an end"):
+        search(spec(search={"length": 5}), SearchConfig(backend="serial"), game_factory=stub_factory)
+    with pytest.raises(KeyError, match="bogus"):
+        search(GAME, SearchConfig(backend="serial", disabled=("bogus",)), game_factory=stub_factory)
