@@ -33,6 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from beyond_grid.factory import game_from_source  # noqa: E402
 from beyond_grid.registry import load_game_spec  # noqa: E402
 from synth.search import SearchConfig, search  # noqa: E402
 
@@ -45,7 +46,7 @@ def budget_run(spec, seconds: float, workers: int) -> dict:
     name = spec.name
     t0 = time.perf_counter()
     res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False,
-                                    snapshot_every=1e9))
+                                    snapshot_every=1e9), game_factory=game_from_source)
     wall = time.perf_counter() - t0
     c = res.counters
     busy = c["sim_s"] + c["compile_s"]
@@ -74,7 +75,7 @@ def speedup(spec, candidates: int) -> dict:
         loads.append(os.getloadavg()[0])
         t0 = time.perf_counter()
         res = search(spec, SearchConfig(max_candidates=candidates, workers=w, heldout=False,
-                                        snapshot_every=1e9))
+                                        snapshot_every=1e9), game_factory=game_from_source)
         out[w] = (time.perf_counter() - t0, res)
     (t1, r1), (t2, r2) = out[1], out[2]
     same = (r1.best.program, r1.best.score) == (r2.best.program, r2.best.score)
@@ -110,7 +111,8 @@ def main(argv=None) -> int:
         print(f"\n{name}: {r['tested']} tests in {r['elapsed']:.1f} s, reached size {r['size']}, "
               f"best {'-' if r['best'] is None else format(r['best'], 'g')}: {r['program']}")
         print(f"  tests per core-second  {r['tests_per_core_s']:8.3f}   "
-              f"(paper {PAPER_TESTS_PER_CORE_S:.0f}: ours / paper = {r['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.4f})")
+              f"(paper {PAPER_TESTS_PER_CORE_S:.0f}: "
+              f"ours / paper = {r['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.4f})")
         print(f"  tests per CPU-second   {r['tests_per_cpu_s']:8.3f}   (the workers' own CPU time: "
               f"what other load on the machine cannot inflate; 1-min load average {r['load']:.1f})")
         print(f"  rollouts per test      {r['rollouts_per_test']:8.3f}   "

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, cast
 
 import numpy as np
 
@@ -59,7 +59,9 @@ HEARING = 0.75              # Template.hearingRad
 VISION_COS = -1.0           # Template.visionCos: everything in view
 HOLD_DROP = 0.1             # a held item sits 0.1 below the top of its holder
 PASS = (0, False, 0.0, 0.0)
+CLOSEST_START = 1000.0      # closest's running min starts here (dsl.grammar)
 _TWO53 = 1.0 / (1 << 53)
+_BLOCK = 32                  # rays per cached block of a batched sweep (maxDirection's 32)
 
 
 # --- static per-template data ------------------------------------------------------------------
@@ -208,7 +210,7 @@ class Sim:
         self.EQ = s.equipped[:n].tolist()
         self.TPL = s.tpl[:n].tolist()
         self.ALIVE = s.alive[:n].tolist()
-        self._cache = {}
+        self._cache: dict[tuple, Any] = {}
         self._changed()
 
     def flush(self) -> None:
@@ -227,7 +229,7 @@ class Sim:
         objs = []
         blockers = []
         colliders = []
-        by_tpl = [[] for _ in T]
+        by_tpl: list[list[int]] = [[] for _ in T]
         pad = self.game.reach_pad
         for i, a in enumerate(self.ALIVE):
             if a:
@@ -236,7 +238,10 @@ class Sim:
                 by_tpl[t.index].append(i)
                 if not t.passable:
                     lim = t.bound + pad
-                    blockers.append((i, lim * lim))
+                    if t.box:
+                        blockers.append((i, lim * lim, True, t.hx, t.hy))
+                    else:
+                        blockers.append((i, lim * lim, False, t.r, 0.0))
                 if t.on_collision is not None:
                     colliders.append(i)
         self._objs = tuple(objs)
@@ -309,6 +314,42 @@ class Sim:
         dy = cy - ky
         return math.sqrt(dx * dx + dy * dy) - r
 
+    def closest_of(self, origin: int, t: int, visible) -> int:
+        """`(closest origin T all|allVisible)` (dsl.compiler._closest_t's loop,
+        with body_gap inlined for two discs): the object of template t, not
+        origin and not held, with the smallest gap below 1000 (the first on
+        ties), seen by origin if `visible`."""
+        if not 0 <= t < len(self._of):
+            return NONE
+        best = NONE
+        bd = CLOSEST_START
+        HOLD = self.HOLD
+        A = self.T[self.TPL[origin]]
+        B = self.T[t]
+        if A.box or B.box:
+            for o in self._of[t]:
+                if o == origin or HOLD[o] >= 0:
+                    continue
+                d = self.body_gap(origin, o)
+                if d < bd and (not visible or self.sees(origin, o)):
+                    best, bd = o, d
+            return best
+        X, Y = self.X, self.Y
+        ax = X[origin]
+        ay = Y[origin]
+        ar = A.r
+        br = B.r
+        sqrt = math.sqrt
+        for o in self._of[t]:
+            if o == origin or HOLD[o] >= 0:
+                continue
+            dx = ax - X[o]
+            dy = ay - Y[o]
+            d = sqrt(dx * dx + dy * dy) - ar - br
+            if d < bd and (not visible or self.sees(origin, o)):
+                best, bd = o, d
+        return best
+
     # ------------------------------------------------------------------ Runtime: storage
     def load(self, o: int, slot: int):
         return self.storage[o][slot]
@@ -368,8 +409,58 @@ class Sim:
     def sweep(self, o: int, ux, uy, target: int = NONE, target_template: int = -1):
         if not isinstance(ux, np.ndarray):
             return self._body_hit(o, ux, uy, target, target_template)[1]
-        return self._sweep_many(o, np.asarray(ux, dtype=float), np.asarray(uy, dtype=float),
-                                target, target_template)
+        ux = np.asarray(ux, dtype=float)
+        uy = np.asarray(uy, dtype=float)
+        # Results are kept, read-only, until something moves (as _body_hit's),
+        # per block of 32 rays (a maxDirection's directions): the same rays
+        # cast twice in one program cost one call. A ray's result does not
+        # depend on the others of its batch, so only the blocks not yet
+        # known are cast, in one call.
+        cache = self._cache
+        n = len(ux)
+        bx = ux.tobytes()
+        by = uy.tobytes()
+        if n % _BLOCK or n == 0 or n > 16 * _BLOCK:
+            key = ("many", o, bx, by, target, target_template)
+            got = cache.get(key)
+            if got is None:
+                got = self._sweep_many(o, ux, uy, target, target_template)
+                got.setflags(write=False)
+                cache[key] = got
+            return got
+        if n == _BLOCK:
+            key = ("many", o, bx, by, target, target_template)
+            got = cache.get(key)
+            if got is None:
+                got = self._sweep_many(o, ux, uy, target, target_template)
+                got.setflags(write=False)
+                cache[key] = got
+            return got
+        nb = _BLOCK * 8
+        keys = [("many", o, bx[a:a + nb], by[a:a + nb], target, target_template)
+                for a in range(0, n * 8, nb)]
+        gots = [cache.get(k) for k in keys]
+        miss = [c for c, g in enumerate(gots) if g is None]
+        if not miss:
+            got = np.concatenate(cast("list[np.ndarray]", gots))      # no miss: every block cached
+            got.setflags(write=False)
+            return got
+        if len(miss) == len(keys):
+            res = self._sweep_many(o, ux, uy, target, target_template)
+        else:
+            res = self._sweep_many(o, np.concatenate([ux[c * _BLOCK:(c + 1) * _BLOCK] for c in miss]),
+                                   np.concatenate([uy[c * _BLOCK:(c + 1) * _BLOCK] for c in miss]),
+                                   target, target_template)
+        res.setflags(write=False)
+        for m, c in enumerate(miss):
+            piece = res[m * _BLOCK:(m + 1) * _BLOCK]
+            cache[keys[c]] = piece
+            gots[c] = piece
+        if len(miss) == len(keys):
+            return res
+        got = np.concatenate(cast("list[np.ndarray]", gots))          # the misses are filled in now
+        got.setflags(write=False)
+        return got
 
     def _sweep_many(self, o, ux, uy, target, target_template):
         T = self.T
@@ -381,11 +472,15 @@ class Sim:
         n = len(ux)
         if px < lo_x or px > hi_x or py < lo_y or py > hi_y:
             return np.zeros(n)
-        tx = np.full(n, MAXT)
-        np.divide(np.where(ux > 0.0, hi_x - px, lo_x - px), ux, out=tx, where=ux != 0.0)
-        ty = np.full(n, MAXT)
-        np.divide(np.where(uy > 0.0, hi_y - py, lo_y - py), uy, out=ty, where=uy != 0.0)
-        tmin = np.minimum(tx, ty)
+        if ux.all() and uy.all():           # no axis-parallel direction (the usual case)
+            tmin = np.minimum(np.where(ux > 0.0, hi_x - px, lo_x - px) / ux,
+                              np.where(uy > 0.0, hi_y - py, lo_y - py) / uy)
+        else:
+            tx = np.full(n, MAXT)
+            np.divide(np.where(ux > 0.0, hi_x - px, lo_x - px), ux, out=tx, where=ux != 0.0)
+            ty = np.full(n, MAXT)
+            np.divide(np.where(uy > 0.0, hi_y - py, lo_y - py), uy, out=ty, where=uy != 0.0)
+            tmin = np.minimum(tx, ty)
         w = self.world
         if w is not None and w.any_solid:
             tmin = np.minimum(tmin, w.sweep_many(px, py, ux, uy, r, tmin))
@@ -539,7 +634,7 @@ class Sim:
         uniform among those; then a uniform point inside it keeping the
         footprint inside the tile (the tile's centre along an axis where the
         object is wider than 1)."""
-        w = self.world
+        w = cast(World, self.world)          # random positions need the level's tiles
         W, H = w.W, w.H
         ox, oy = w.ox, w.oy
         taken = set()
@@ -716,19 +811,13 @@ class Sim:
         r = T.r
         obstacles = None
         eq = self.EQ[o]
-        TT = self.T
-        TPL = self.TPL
-        for j, lim in self._blockers:
+        for j, lim, box, a, b in self._blockers:
             ex = X[j] - px
             ey = Y[j] - py
             if ex * ex + ey * ey < lim and j != o and j != eq:
-                B = TT[TPL[j]]
                 if obstacles is None:
                     obstacles = []
-                if B.box:
-                    obstacles.append((True, X[j], Y[j], B.hx, B.hy))
-                else:
-                    obstacles.append((False, X[j], Y[j], B.r, 0.0))
+                obstacles.append((box, X[j], Y[j], a, b))
         w = self.world
         tiles = None
         if w is not None and w.any_solid and w.clearance(px, py) - r <= T.step + 0.02:
@@ -827,7 +916,7 @@ class Sim:
             for ob in snapshot:
                 o = ob["id"]
                 ob["alive"] = o < len(ALIVE) and ALIVE[o]
-                a = self._actions.get(o)
+                a = cast(dict, self._actions).get(o)      # set while tracing
                 if a is not None:
                     ob["action"] = a
             self.trace({"frame": s.frame, "objects": snapshot, "reward": reward,
@@ -911,8 +1000,8 @@ class Sim:
         contact = self.contact
         flag = contact.item
         near_d = mv.NEAR_DISTANCE
-        free = [j for j in self._objs if HOLD[j] < 0]
-        info = [(j, X[j], Y[j], T[TPL[j]]) for j in free]
+        bounds = self.game.bounds
+        info = [(j, X[j], Y[j], T[TPL[j]], bounds[TPL[j]]) for j in self._objs if HOLD[j] < 0]
         pairs = []
         for i in self._colliders:
             if HOLD[i] >= 0:
@@ -920,15 +1009,15 @@ class Sim:
             A = T[TPL[i]]
             xi = X[i]
             yi = Y[i]
-            bi = A.bound + 0.0101
+            bi = bounds[TPL[i]] + 0.0101
             a_box = A.box
             ra = A.r
-            for j, xj, yj, B in info:
+            for j, xj, yj, B, bj in info:
                 if j <= i and (j == i or B.on_collision is not None):
                     continue
                 dx = xj - xi
                 dy = yj - yi
-                reach = bi + B.bound
+                reach = bi + bj
                 d2 = dx * dx + dy * dy
                 if d2 > reach * reach:
                     if flag(i, j):
@@ -962,7 +1051,6 @@ class Sim:
         EQ = self.EQ
         T = self.T
         TPL = self.TPL
-        s = self.state
         for h in self._objs:
             it = EQ[h]
             if it >= 0:
@@ -1123,6 +1211,7 @@ class Game:
         self.player_index = spec.template_names.index(spec.player) if spec.player else -1
         self.T: list[TemplateInfo] = [self._template(t) for t in spec.templates]
         self.any_blocker = any(t.blocks for t in self.T)
+        self.bounds = [t.bound for t in self.T]     # per template (contacts)
         # how near (beyond both bounding radii) an object must be to be tested by a mover:
         # a frame's step plus 8 push-offs, with a margin
         max_r = max((t.r for t in self.T), default=0.0)

@@ -7,7 +7,7 @@ original's: diameters, in tiles.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NoReturn
 
 from dsl import DslError, Env, Node, Type
 from dsl import check as dsl_check
@@ -232,7 +232,7 @@ class _Loader:
         self.names_of: dict[str, dict] = {}      # template -> its Env names
 
     # --- DSL text ---------------------------------------------------------------
-    def _dsl_fail(self, f, exc: DslError):
+    def _dsl_fail(self, f, exc: DslError) -> NoReturn:
         msg = exc.one_line()
         if not msg.startswith(f.path):
             msg = f"{f.path}: {exc.message}"
@@ -273,7 +273,7 @@ class _Loader:
         if not items:
             tf.fail("a game needs at least one template")
         self.template_names = tuple(n for n, _ in items)
-        for tname, t in items:
+        for tname, _t in items:
             if not tname.isidentifier():
                 tf.child(tname, None).fail(f"'{tname}' is not a valid template name")
         pf = root.get("player")
@@ -411,7 +411,8 @@ class _Loader:
                 it.fail(f"'{fn}' is listed twice")
             functions.append(fn)
 
-        sensors, lets, seen = [], [], set()
+        sensors, lets = [], []
+        seen: set[str] = set()
         sf = f.get("sensors", {})
         for sname, s in sf.items():
             self.var_name(s, sname, seen)

@@ -7,6 +7,7 @@ message such as ``chase.yaml: objects[2].shape: unknown shape 'cone'
 """
 from __future__ import annotations
 
+import builtins
 from typing import Any, Iterable
 
 import re
@@ -33,9 +34,45 @@ class SpecError(Exception):
     """A game spec that does not load: one line naming file, path and problem."""
 
 
+MAX_SPEC_BYTES = 256 * 1024   # characters; the largest game is 6 kB
+MAX_YAML_DEPTH = 40          # nested lists and mappings (the games use 6)
+
+
+class _TooDeep(Exception):
+    def __init__(self, mark):
+        self.mark = mark
+
+
+def _compose_node(self, parent, index):
+    """PyYAML's composer recurses once per level: cap the depth before Python's stack."""
+    depth = getattr(self, "_bg_depth", 0)
+    if depth >= MAX_YAML_DEPTH:
+        raise _TooDeep(self.peek_event().start_mark)
+    self._bg_depth = depth + 1
+    try:
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.composer.ComposerError(
+                None, None, "anchors and aliases (*name) are not supported in a game spec",
+                self.peek_event().start_mark)
+        return yaml.SafeLoader.compose_node(self, parent, index)
+    finally:
+        self._bg_depth = depth
+
+
+_Loader.compose_node = _compose_node     # type: ignore[method-assign]
+
+
 def load_yaml(text: str, file: str) -> Any:
+    if len(text) > MAX_SPEC_BYTES:
+        raise SpecError(f"{file}: the spec is {len(text)} characters long; at most {MAX_SPEC_BYTES}")
     try:
         return yaml.load(text, Loader=_Loader)
+    except _TooDeep as exc:
+        m = exc.mark
+        raise SpecError(f"{file}: line {m.line + 1}, column {m.column + 1}: "
+                        f"nested more than {MAX_YAML_DEPTH} levels deep") from None
+    except RecursionError:      # (a parser stage that still recurses)
+        raise SpecError(f"{file}: nested too deep to read") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -112,7 +149,7 @@ class Field:
             self.fail(f"expected at least {min_len} item(s)")
         return [self.child(i, v) for i, v in enumerate(self.value)]
 
-    def list_or_one(self) -> list["Field"]:
+    def list_or_one(self) -> builtins.list["Field"]:
         return self.list() if isinstance(self.value, list) else [self]
 
     # --- scalars -----------------------------------------------------------
@@ -121,7 +158,7 @@ class Field:
             self.fail(f"expected a non-empty string, got {_kind(self.value)}")
         return self.value
 
-    def name(self) -> str:
+    def name(self) -> builtins.str:
         s = self.str()
         if not s.isidentifier():
             self.fail(f"'{s}' is not a valid name (letters, digits and _, not starting with a digit)")
@@ -132,8 +169,8 @@ class Field:
             self.fail(f"expected true or false, got {_kind(self.value)}")
         return self.value
 
-    def number(self, lo: float | None = None, hi: float | None = None, *, integer: bool = False,
-               strict_lo: bool = False) -> float:
+    def number(self, lo: float | None = None, hi: float | None = None, *, integer: builtins.bool = False,
+               strict_lo: builtins.bool = False) -> float:
         v = self.value
         if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
             self.fail(f"expected {'an integer' if integer else 'a number'}, got {_kind(v)}")
@@ -146,7 +183,7 @@ class Field:
     def integer(self, lo: int | None = None, hi: int | None = None) -> int:
         return int(self.number(lo, hi, integer=True))
 
-    def choice(self, options: Iterable[str], what: str = "value") -> str:
+    def choice(self, options: Iterable[builtins.str], what: builtins.str = "value") -> builtins.str:
         options = list(options)
         if not isinstance(self.value, str) or self.value not in options:
             shown = f"'{self.value}'" if isinstance(self.value, str) else _kind(self.value)
@@ -159,7 +196,7 @@ class Field:
             self.fail(f"expected a pair [a, b], got {len(items)} item(s)")
         return items[0].number(lo), items[1].number(lo)
 
-    def span(self, lo: float | None = None, *, integer: bool = False) -> tuple[float, float]:
+    def span(self, lo: float | None = None, *, integer: builtins.bool = False) -> tuple[float, float]:
         """A number, or a range [min, max] (inclusive) to draw from."""
         if isinstance(self.value, list):
             a, b = self.pair(lo)

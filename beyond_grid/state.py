@@ -35,6 +35,20 @@ class State:
     __slots__ = ("seed", "frame", "score", "n", "alive", "tpl", "x", "y", "z", "hx", "hy",
                  "vx", "vy", "vz", "hp", "stun", "holder", "equipped", "contact", "storage",
                  "surface", "pending", "draws", "spawns", "world", "level", "_f", "_i")
+    # the per-field views into `_f` / `_i`, set by `_views()` (declared for the type checker)
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    hx: np.ndarray
+    hy: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    vz: np.ndarray
+    hp: np.ndarray
+    tpl: np.ndarray
+    stun: np.ndarray
+    holder: np.ndarray
+    equipped: np.ndarray
 
     def __init__(self, seed: int, surface: np.ndarray, world=None, level=None, capacity: int = CAPACITY):
         c = capacity

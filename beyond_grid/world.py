@@ -58,6 +58,8 @@ import ctypes
 import math
 import os
 import sys
+from operator import itemgetter
+from typing import Any
 
 import numpy as np
 
@@ -67,6 +69,8 @@ NEAR_EXIT = 0.1           # the original's rule: a cell exited within 0.1 is ign
 AXIS_EPS = 1e-4           # Graphics.SweepCircle: a direction component below this is 0
 LEVEL_DZ = 10.0           # height between two meshes (a level's radius each) in the shared client
 MAXT = 1e6                # Graphics.MAXT
+_FRACTION = itemgetter(2)  # a rayTestBatch hit's fraction
+_INF = math.inf
 
 _LIBC = None
 try:
@@ -126,7 +130,7 @@ def connect_direct() -> int:
         return pb.connect(pb.DIRECT)
 
 
-_SHARED = {"generation": -1, "client": None, "meshes": {}}
+_SHARED: dict[str, Any] = {"generation": -1, "client": None, "meshes": {}}
 
 
 def shared_client() -> tuple[int, int]:
@@ -155,7 +159,8 @@ def _mesh_height(solid: np.ndarray, r: float) -> float:
         z = len(meshes) * LEVEL_DZ
         H, W = solid.shape
         ox, oy = W / 2.0, H / 2.0
-        verts, idx = [], []
+        verts: list[list[float]] = []
+        idx: list[int] = []
         for (u0, v0, u1, v1) in union_edges(solid, r):
             x0, y0, x1, y1 = u0 - ox, v0 - oy, u1 - ox, v1 - oy
             b = len(verts)
@@ -257,8 +262,8 @@ class World:
         self.free_flat = np.flatnonzero(~self.solid.reshape(-1)).tolist()   # tiles j + i*W, not solid
         self._rows = [list(map(bool, row)) for row in self.solid]
         self._ring = [list(map(int, row)) for row in _ring_distance(self.solid)]
-        self._client = None
-        self._gen = None
+        self._client: int | None = None
+        self._gen: int | None = None
         self._z: dict[float, float] = {}
         self._from1 = np.zeros((1, 3))
         self._to1 = np.zeros((1, 3))
@@ -269,6 +274,11 @@ class World:
     # --- pybullet ---------------------------------------------------------------
     def _ensure_body(self, r: float) -> float:
         """The height of radius r's walls (in the shared client), built on first use."""
+        gen = self._gen
+        if gen is not None and gen == _GENERATION[0] and gen == _SHARED["generation"]:
+            z = self._z.get(r)
+            if z is not None:
+                return z
         c, gen = shared_client()
         if self._gen != gen:
             self._client = c
@@ -312,9 +322,11 @@ class World:
     def inside(self, x: float, y: float, r: float, tol: float = 1e-9) -> bool:
         """Whether (x, y) lies inside some solid tile grown by r (or within
         `tol` of one: a ray that starts on a wall would not see it)."""
+        r = r + tol
+        if self.clearance(x, y) > r + 1e-6:     # a lower bound: no solid tile within reach
+            return False
         u = x + self.ox
         v = y + self.oy
-        r = r + tol
         j0 = max(math.floor(u - r), 0)
         j1 = min(math.ceil(u + r) - 1, self.W - 1)
         i0 = max(math.floor(v - r), 0)
@@ -345,35 +357,42 @@ class World:
         return out
 
     # --- rays ------------------------------------------------------------------------
-    def _buffers(self, n: int):
-        """Reused (n, 3) from/to arrays (C-contiguous float64, pybullet's fast path)."""
-        buf = self._bufs.get(n)
+    def _buffers(self, n: int, z: float):
+        """Reused (n, 3) from/to arrays (C-contiguous float64, pybullet's fast
+        path), their third column already at height z."""
+        key = (n, z)
+        buf = self._bufs.get(key)
         if buf is None:
             if len(self._bufs) > 64:
                 self._bufs.clear()
-            buf = self._bufs[n] = (np.empty((n, 3)), np.empty((n, 3)))
+            a = np.empty((n, 3))
+            b = np.empty((n, 3))
+            a[:, 2] = z
+            b[:, 2] = z
+            buf = self._bufs[key] = (a, b, a[:, 0], a[:, 1], b[:, 0], b[:, 1])
         return buf
+
+    def _fractions(self, a, b, n):
+        """Hit fractions (1.0 where nothing is hit) of the n rays a -> b."""
+        self.rays += n
+        return np.fromiter(map(_FRACTION, _pb.rayTestBatch(a, b, physicsClientId=self._client)),
+                           float, n)
 
     def _cast(self, x, y, fx, fy, tx, ty, z):
         """Hit fractions (1.0 where nothing is hit) of rays from (fx, fy) to
         (tx, ty) at height z; fx None: every ray starts at (x, y)."""
-        pb = pybullet()
-        c = self._client
         n = len(tx)
         if n <= MAX_RAYS:
-            a, b = self._buffers(n)
+            a, b, ax, ay, bx, by = self._buffers(n, z)
             if fx is None:
-                a[:, 0] = x
-                a[:, 1] = y
+                ax.fill(x)
+                ay.fill(y)
             else:
-                a[:, 0] = fx
-                a[:, 1] = fy
-            a[:, 2] = z
-            b[:, 0] = tx
-            b[:, 1] = ty
-            b[:, 2] = z
-            self.rays += n
-            return np.array([h[2] for h in pb.rayTestBatch(a, b, physicsClientId=c)])
+                ax[:] = fx
+                ay[:] = fy
+            bx[:] = tx
+            by[:] = ty
+            return self._fractions(a, b, n)
         out = []
         for s in range(0, n, MAX_RAYS):
             e = min(n, s + MAX_RAYS)
@@ -383,7 +402,6 @@ class World:
 
     def _cast1(self, fx, fy, tx, ty, z):
         """One ray: (fraction, nx, ny), fraction None when nothing is hit."""
-        pb = pybullet()
         a = self._from1
         b = self._to1
         a[0, 0] = fx
@@ -392,7 +410,7 @@ class World:
         b[0, 0] = tx
         b[0, 1] = ty
         b[0, 2] = z
-        h = pb.rayTestBatch(a, b, physicsClientId=self._client)[0]
+        h = _pb.rayTestBatch(a, b, physicsClientId=self._client)[0]
         self.rays += 1
         if h[0] < 0:
             return None, 0.0, 0.0
@@ -511,9 +529,21 @@ class World:
             out = np.full(n, MAXT)
             todo = np.flatnonzero(limit > 0.0)
         else:
-            frac = self._cast(x, y, None, None, x + ux * limit, y + uy * limit, z)
+            if n <= MAX_RAYS:
+                a, b, ax, ay, bx, by = self._buffers(n, z)
+                ax.fill(x)
+                ay.fill(y)
+                np.multiply(ux, limit, out=bx)
+                bx += x
+                np.multiply(uy, limit, out=by)
+                by += y
+                frac = self._fractions(a, b, n)
+            else:
+                frac = self._cast(x, y, None, None, x + ux * limit, y + uy * limit, z)
             d = frac * limit
             hit = frac < 1.0
+            if d.min() > NEAR_EXIT:             # no ray needs the 0.1 rule
+                return np.where(hit, d, MAXT)
             out = np.where(hit, d, MAXT)
             need = hit & (d <= NEAR_EXIT) & (limit > 0.0)
             if not need.any():
@@ -524,6 +554,11 @@ class World:
         cells = self._cells_near(x, y, r + NEAR_EXIT + 1e-9)
         if not cells:
             best = np.full(len(todo), np.inf)
+        elif len(todo) <= 4:            # a few rays: the scalar rule, cell by cell
+            near_pass = self._near_pass
+            best = np.array([_INF if b is None else b for b in
+                             (near_pass(x, y, u, v, r, cells)
+                              for u, v in zip(ux[todo].tolist(), uy[todo].tolist()))], dtype=float)
         else:
             best = self._near_pass_many(x, y, ux[todo], uy[todo], r, cells)
         near = best <= NEAR_EXIT

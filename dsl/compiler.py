@@ -230,12 +230,14 @@ def _rundist(rt, me, v, t):
     px, py = rt.pos(me)
     rs = rt.radius(me)
     best = 1e6
-    points, rq, sq_ = _targets(rt, t)
-    if points:
-        D = rs + rq
-        k = _fdiv(sq_, rt.speed(me))
+    objs = rt.objects_of(t)
+    if objs:
+        D = rs + rt.radius(objs[0])
+        k = _fdiv(rt.speed(objs[0]), rt.speed(me))
         omk2 = 1.0 - k * k
-    for qx, qy in points:
+    pos = rt.pos
+    for o in objs:
+        qx, qy = pos(o)
         dx, dy = px - qx, py - qy
         dsq = dx * dx + dy * dy
         if dsq <= D * D:
@@ -289,7 +291,32 @@ def _holder(rt, o):
     return NONE if o < 0 else rt.holder(o)
 
 
+_CLOSEST_OF: dict = {}       # runtime type -> its closest_of method (the engine's), or None
+
+
 def _closest_t(rt, origin, t, visible):
+    if origin < 0:
+        return NONE
+    cls = type(rt)
+    fast = _CLOSEST_OF.get(cls, False)
+    if fast is False:
+        fast = _CLOSEST_OF[cls] = getattr(cls, "closest_of", None)
+    if fast is not None:        # the same loop, inside the runtime
+        return fast(rt, origin, t, visible)
+    best, bd = NONE, CLOSEST_START
+    for o in rt.objects_of(t):
+        if o == origin or rt.holder(o) >= 0:
+            continue
+        d = rt.body_gap(origin, o)
+        if d < bd and (not visible or rt.sees(origin, o)):
+            best, bd = o, d
+    return best
+
+
+def _closest_pt(rt, origin, t, pred, visible):
+    """_closest_p for a pure predicate that only objects of template t can
+    pass (its first conjunct tests for t): the same answer over rt.objects_of(t),
+    a subsequence of rt.objects() in the same order."""
     if origin < 0:
         return NONE
     best, bd = NONE, CLOSEST_START
@@ -297,7 +324,7 @@ def _closest_t(rt, origin, t, visible):
         if o == origin or rt.holder(o) >= 0:
             continue
         d = rt.body_gap(origin, o)
-        if d < bd and (not visible or rt.sees(origin, o)):
+        if d < bd and pred(o) and (not visible or rt.sees(origin, o)):
             best, bd = o, d
     return best
 
@@ -392,10 +419,38 @@ def _best(f, ux, uy):
     return (m * float(ux[i]), m * float(uy[i]))
 
 
+_DIRS: dict = {}
+# the directions entry _maxdir_vec handed out last: [ux, uy, their _unit_v,
+# their gap directions] (the last two computed on first use): a body's bare
+# (raydist #0) or (gap #0) normalises and rotates them once per heading
+_CUR = [None]
+
+
+def _dirs_of(hx, hy):
+    """maxDirection's 32 directions around the heading (hx, hy), as read-only
+    arrays kept per heading with their derived arrays (a zero component is
+    never cached: -0.0 and 0.0 are one key but give different signs)."""
+    key = (hx, hy)
+    got = _DIRS.get(key)
+    if got is None:
+        ux = hx * ROT_C - hy * ROT_S
+        uy = hx * ROT_S + hy * ROT_C
+        ux.setflags(write=False)
+        uy.setflags(write=False)
+        got = [ux, uy, None, None, None]
+        if hx != 0.0 and hy != 0.0:
+            if len(_DIRS) >= 256:
+                _DIRS.clear()
+            _DIRS[key] = got
+    return got
+
+
 def _maxdir_vec(rt, me, body):
     hx, hy = rt.heading(me)
-    ux = hx * ROT_C - hy * ROT_S
-    uy = hx * ROT_S + hy * ROT_C
+    entry = _dirs_of(hx, hy)
+    ux = entry[0]
+    uy = entry[1]
+    _CUR[0] = entry
     with np.errstate(all="ignore"):
         f = body((ux, uy))
     return _best(f, ux, uy)
@@ -418,14 +473,30 @@ def _maxdir_loop(rt, me, body):
 # array helpers (inside a vectorised maxDirection body)
 # ---------------------------------------------------------------------------
 
+def _normed(x, y):
+    n = np.sqrt(x * x + y * y)
+    return x / n, y / n
+
+
+def _normed_v(v):
+    """(x / |v|, y / |v|), kept for maxDirection's own directions."""
+    x, y = v
+    e = _CUR[0]
+    if e is not None and x is e[0] and y is e[1]:
+        got = e[4]
+        if got is None:
+            got = e[4] = _normed(x, y)
+        return got
+    return _normed(x, y)
+
+
 def _alignment_v(a, b):
-    ax, ay = a
-    bx, by = b
-    la = np.sqrt(ax * ax + ay * ay)
-    lb = np.sqrt(bx * bx + by * by)
-    d = (ax / la) * (bx / lb) + (ay / la) * (by / lb)
+    nax, nay = _normed_v(a)
+    nbx, nby = _normed_v(b)
+    d = nax * nbx + nay * nby
     base = 0.5 * (1.0 + d)
-    return np.where(base >= 0.0, np.sqrt(np.sqrt(np.where(base >= 0.0, base, 0.0))), NAN)
+    ok = base >= 0.0
+    return np.where(ok, np.sqrt(np.sqrt(np.where(ok, base, 0.0))), NAN)
 
 
 _SHAPE = (NUM_RAYS,)
@@ -436,6 +507,16 @@ def _unit_v(v):
     direction is near-zero/non-finite, else bool masks (those directions get
     a placeholder (1, 0) to sweep)."""
     x, y = v
+    e = _CUR[0]
+    if e is not None and x is e[0] and y is e[1]:       # maxDirection's own directions
+        got = e[2]
+        if got is None:
+            got = e[2] = _unit_v_arrays(x, y)
+        return got
+    return _unit_v_arrays(x, y)
+
+
+def _unit_v_arrays(x, y):
     if type(x) is not np.ndarray or x.shape != _SHAPE:
         x = np.broadcast_to(np.asarray(x, dtype=float), _SHAPE)
     if type(y) is not np.ndarray or y.shape != _SHAPE:
@@ -443,7 +524,11 @@ def _unit_v(v):
     sq = x * x + y * y
     if sq.min() >= ZERO_SQ and sq.max() < INF:
         n = np.sqrt(sq)
-        return x / n, y / n, None, None
+        ux = x / n
+        uy = y / n
+        ux.setflags(write=False)
+        uy.setflags(write=False)
+        return ux, uy, None, None
     small = sq < ZERO_SQ
     nan = ~(sq < INF) & ~small
     bad = small | nan
@@ -483,22 +568,59 @@ def _rundist_v(rt, me, ux, uy, ray, t):
     return np.minimum(circ, np.minimum(best, ray))  # NaN propagates (MathF.Min)
 
 
+_LAST_GAP = [None, None]
+
+
+def _gap_dirs(u):
+    """gap's 96 directions for the unit directions u (ux, uy, ...): u, u
+    rotated by -2pi/128, u rotated by +2pi/128, concatenated (kept for the
+    last u seen: maxDirection's own directions once per heading)."""
+    e = _CUR[0]
+    if e is not None and u is e[2]:     # maxDirection's own (normalised) directions
+        got = e[3]
+        if got is None:
+            got = e[3] = _gap_arrays(u)
+        return got
+    lg = _LAST_GAP
+    if lg[0] is u:
+        return lg[1]
+    got = _gap_arrays(u)
+    lg[0] = u
+    lg[1] = got
+    return got
+
+
+def _gap_arrays(u):
+    ux, uy = u[0], u[1]
+    gx = np.concatenate((ux, ux * _GC + uy * _GS, ux * _GC - uy * _GS))
+    gy = np.concatenate((uy, uy * _GC - ux * _GS, ux * _GS + uy * _GC))
+    gx.setflags(write=False)
+    gy.setflags(write=False)
+    return gx, gy
+
+
 def _rays_v(rt, me, *requests):
     """Every ray request of one maxDirection body in one rt.sweep call.
     A request is (kind, vector, template): kind 0 raydist, 1 gap, 2 rundist."""
+    if len(requests) == 1 and requests[0][0] == 0:      # one raydist
+        ux, uy, small, nan = _unit_v(requests[0][1])
+        r = rt.sweep(me, ux, uy)
+        if small is not None:
+            r = np.where(small, -1.0, np.where(nan, NAN, r))
+        return [r]
     units = []
     xs, ys = [], []
     for kind, v, _t in requests:
         u = _unit_v(v)
         units.append(u)
         ux, uy = u[0], u[1]
-        xs.append(ux)
-        ys.append(uy)
         if kind == 1:
-            xs.append(ux * _GC + uy * _GS)
-            ys.append(uy * _GC - ux * _GS)
-            xs.append(ux * _GC - uy * _GS)
-            ys.append(ux * _GS + uy * _GC)
+            gx, gy = _gap_dirs(u)
+            xs.append(gx)
+            ys.append(gy)
+        else:
+            xs.append(ux)
+            ys.append(uy)
     if len(xs) == 1:
         t = rt.sweep(me, xs[0], ys[0])
     else:
@@ -724,6 +846,9 @@ class _Gen:
             inner = bs + (Type.OBJECT,)
             pred = self.expr(args[1], inner)
             pure = not self.impure(args[1], inner)
+            tmpl = self.template_test(args[1], inner, level) if pure else None
+            if tmpl is not None:    # only objects of one template can pass
+                return f"_closest_pt(rt, {a(0)}, {tmpl}, lambda b{level}: {pred}, {a(2)})"
             return f"_closest_p(rt, {a(0)}, lambda b{level}: {pred}, {a(2)}, {pure})"
         if op == "BEAMCAST":
             return f"_beamcast(rt, me, {a(0)})"
@@ -762,6 +887,25 @@ class _Gen:
         if op == "PAR":
             return f"rt.rewrite_tiles({a(0)}, {a(1)})"
         raise DslError(f"'{node.op}' ({op}) cannot be compiled")  # pragma: no cover
+
+    def template_test(self, node: Node, bs: tuple, level: int):
+        """The template T if node is `(== T (getTemplate #level))` (either
+        side) or an `and` whose first conjunct is one, else None."""
+        kind, data, _ = self.kind(node, bs)
+        if kind != "rule":
+            return None
+        if data.op == "AND":
+            return self.template_test(node.args[0], bs, level)
+        if data.op != "EEQ_T":
+            return None
+        for x, y in (node.args, node.args[::-1]):
+            kx, dx, _ = self.kind(x, bs)
+            ky, dy, _ = self.kind(y, bs)
+            if kx == "template" and ky == "rule" and dy.op == "GET_TEMPLATE":
+                kv, dv, _ = self.kind(y.args[0], bs)
+                if kv == "var" and dv == level and isinstance(dx, int) and dx >= 0:
+                    return dx
+        return None
 
     def if_(self, node: Node, r, bs: tuple) -> str:
         args = node.args

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Any, Mapping
 
 from dsl.types import Type
 
@@ -26,6 +26,9 @@ class Env:
     effects: bool = False
     tiles: bool = False
     holes: bool = False
+    # derived in __post_init__ (not fields: not compared, not passed to __init__)
+    key: tuple = field(init=False, repr=False, compare=False)
+    _template_index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "names", dict(self.names))
@@ -47,9 +50,9 @@ class Env:
         """The template's index, or None if the game has no such template."""
         return self._template_index.get(name)
 
-    def replace(self, **changes) -> "Env":
+    def replace(self, **changes: Any) -> "Env":
         """A copy with some fields changed."""
-        fields = dict(names=self.names, templates=self.templates, binders=self.binders,
+        fields: dict[str, Any] = dict(names=self.names, templates=self.templates, binders=self.binders,
                       effects=self.effects, tiles=self.tiles, holes=self.holes)
         fields.update(changes)
         return Env(**fields)

@@ -1,6 +1,8 @@
 """The one exception type of the policy language."""
 from __future__ import annotations
 
+from typing import cast
+
 
 class DslError(Exception):
     """A malformed, ill-typed or unknown-name program.
@@ -34,5 +36,6 @@ class DslError(Exception):
             lines = self.source.splitlines() or [""]
             if 1 <= self.line <= len(lines):
                 src = lines[self.line - 1]
-                text += f"\n  {src}\n  {' ' * (self.col - 1)}^"
+                col = cast(int, self.col)        # callers that give a line give its column too
+                text += f"\n  {src}\n  {' ' * (col - 1)}^"
         return text

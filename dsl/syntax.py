@@ -23,6 +23,7 @@ class Node:
     """
 
     __slots__ = ("op", "args", "hole", "size", "pos", "value", "sugar", "_hash")
+    size: int
 
     def __init__(self, op: str, args: tuple["Node", ...] = (), *,
                  hole: Type | None = None, pos: tuple[int, int] | None = None,
@@ -140,6 +141,7 @@ def _tokens(text: str):
     pos = 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
+        assert m is not None          # the token pattern matches any character
         tok = m.group()
         if not tok.isspace() and not tok.startswith(";"):
             yield tok, line, col
@@ -222,7 +224,12 @@ def parse(text: str, origin: str = "program") -> Node:
         if head == "seq" and n == 1:
             return args[0]
         if head == "if" and n >= 4:
-            return Node("if", (args[0], args[1], form("if", args[2:], args[2].pos or pos)), pos=pos)
+            # an else-if chain, built from its end (no recursion: any length)
+            m = n - 3 if n % 2 else n - 2
+            rest = Node("if", tuple(args[m:]), pos=args[m].pos or pos)
+            for j in range(m - 2, 1, -2):
+                rest = Node("if", (args[j], args[j + 1], rest), pos=args[j].pos or pos)
+            return Node("if", (args[0], args[1], rest), pos=pos)
         if (n == 1 and head not in KEYWORDS and not head.startswith("#")
                 and head != HOLE and not _NUMBER.match(head)):
             # (Cat x): a template predicate; the checker verifies the name
@@ -250,7 +257,7 @@ def parse(text: str, origin: str = "program") -> Node:
             fail("unclosed '(' (expected an operator)", line, col)
         if head in "()":
             fail(f"expected an operator name after '(', got '{head}'", hline, hcol)
-        if head.startswith('"') or _NUMBER.match(head) or head == HOLE or head.startswith(HOLE + ":"):
+        if head.startswith(('"', HOLE + ":")) or _NUMBER.match(head) or head == HOLE:
             fail(f"'{head}' cannot be an operator", hline, hcol)
         i += 1
         args = []

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -102,45 +103,49 @@ class ToyRuntime:
     def objects_of(self, template: int) -> list[int]:
         return [i for i, o in enumerate(self.objs) if o is not None and o.template == template]
 
+    def _obj(self, o: int) -> ToyObject:
+        """The live object in slot o (a destroyed one's slot holds None)."""
+        return cast(ToyObject, self.objs[o])
+
     def template_of(self, o: int) -> int:
-        return -1 if o < 0 else self.objs[o].template
+        return -1 if o < 0 else self._obj(o).template
 
     def pos(self, o: int):
-        b = self.objs[o]
+        b = self._obj(o)
         return (b.x, b.y)
 
     def heading(self, o: int):
-        b = self.objs[o]
+        b = self._obj(o)
         return (b.hx, b.hy)
 
     def radius(self, o: int) -> float:
-        return self.templates[self.objs[o].template].radius
+        return self.templates[self._obj(o).template].radius
 
     def speed(self, o: int) -> float:
-        return self.templates[self.objs[o].template].speed
+        return self.templates[self._obj(o).template].speed
 
     def equipped(self, o: int) -> int:
-        return self.objs[o].equipped
+        return self._obj(o).equipped
 
     def holder(self, o: int) -> int:
-        return self.objs[o].holder
+        return self._obj(o).holder
 
     def body_gap(self, a: int, b: int) -> float:
-        pa, pb = self.objs[a], self.objs[b]
+        pa, pb = self._obj(a), self._obj(b)
         return math.sqrt((pa.x - pb.x) ** 2 + (pa.y - pb.y) ** 2) - self.radius(a) - self.radius(b)
 
     # --- storage ----------------------------------------------------------------------
     def load(self, o: int, slot: int):
-        return self.objs[o].storage[slot]
+        return self._obj(o).storage[slot]
 
     def store(self, o: int, slot: int, value) -> None:
-        self.objs[o].storage[slot] = value
+        self._obj(o).storage[slot] = value
 
     # --- rays ---------------------------------------------------------------------------
     def _disc_hit(self, px, py, r, ux, uy, q: int):
         """First t >= 0 at which a disc of radius r at p moving along u
         touches object q's disc; inf if never; 0 if already overlapping."""
-        b = self.objs[q]
+        b = self._obj(q)
         R = r + self.radius(q)
         dx, dy = px - b.x, py - b.y
         c = dx * dx + dy * dy - R * R
@@ -198,8 +203,8 @@ class ToyRuntime:
         for q in self.objects():
             if q == o:
                 continue
-            tq = self.templates[self.objs[q].template]
-            if tq.blocks_vision or q == target or self.objs[q].template == target_template:
+            tq = self.templates[self._obj(q).template]
+            if tq.blocks_vision or q == target or self._obj(q).template == target_template:
                 t = np.minimum(t, self._disc_hit(px, py, r, ux, uy, q))
         return float(t[0]) if scalar else t
 
@@ -209,7 +214,7 @@ class ToyRuntime:
         best, bt = NONE, np.inf
         u = (np.array([ux], dtype=float), np.array([uy], dtype=float))
         for q in self.objects():
-            if q == o or q == self.objs[o].equipped:
+            if q == o or q == self._obj(o).equipped:
                 continue
             t = float(self._disc_hit(px, py, r, u[0], u[1], q)[0])
             if t < bt:
@@ -217,7 +222,7 @@ class ToyRuntime:
         return best
 
     def _line(self, a: int, b: int) -> bool:
-        pa, pb = self.objs[a], self.objs[b]
+        pa, pb = self._obj(a), self._obj(b)
         vx, vy = pb.x - pa.x, pb.y - pa.y
         n = math.sqrt(vx * vx + vy * vy)
         if n == 0.0:
@@ -235,7 +240,7 @@ class ToyRuntime:
             return True
         if self.body_gap(a, b) <= NEAR:
             return True
-        pa, pb = self.objs[a], self.objs[b]
+        pa, pb = self._obj(a), self._obj(b)
         if (pa.x - pb.x) ** 2 + (pa.y - pb.y) ** 2 <= HEARING * HEARING:
             return True
         return self._line(a, b)
@@ -256,14 +261,16 @@ class ToyRuntime:
 
     def surface(self, x: float, y: float) -> str:
         c = self._cell(x, y)
-        return "" if c is None else str(self.surface_grid[c])
+        # a cell (c not None) means the grid exists
+        return "" if c is None else str(cast(np.ndarray, self.surface_grid)[c])
 
     def change_tile(self, o: int, code: str) -> bool:
         c = self._cell(*self.pos(o))
         if c is None:
             return False
-        old = self.surface_grid[c]
-        self.surface_grid[c] = code
+        grid = cast(np.ndarray, self.surface_grid)    # a cell means the grid exists
+        old = grid[c]
+        grid[c] = code
         return old != code
 
     def rewrite_tiles(self, old: str, new: str) -> None:
@@ -287,12 +294,12 @@ class ToyRuntime:
         self.pending_destroy.append(o)
 
     def set_position(self, o: int, x: float, y: float) -> None:
-        self.objs[o].x, self.objs[o].y = float(x), float(y)
+        self._obj(o).x, self._obj(o).y = float(x), float(y)
 
     def put_on(self, item: int, holder: int) -> None:
-        if self.objs[holder].equipped < 0:
-            self.objs[holder].equipped = item
-            self.objs[item].holder = holder
+        if self._obj(holder).equipped < 0:
+            self._obj(holder).equipped = item
+            self._obj(item).holder = holder
             self.events.append(("put_on", item, holder))
 
     def throw(self, o: int, ux: float, uy: float) -> None:
@@ -300,16 +307,16 @@ class ToyRuntime:
         self.drop(o)
 
     def drop(self, o: int) -> None:
-        item = self.objs[o].equipped
+        item = self._obj(o).equipped
         if item >= 0:
-            self.objs[item].holder = NONE
-            self.objs[o].equipped = NONE
+            self._obj(item).holder = NONE
+            self._obj(o).equipped = NONE
         self.events.append(("drop", o))
 
     def damage(self, o: int, amount: float, source: int) -> None:
-        self.objs[o].hp -= amount
+        self._obj(o).hp -= amount
         self.events.append(("damage", o, amount, source))
-        if self.objs[o].hp <= 0:
+        if self._obj(o).hp <= 0:
             self.destroy(o)
 
     # --- randomness ----------------------------------------------------------------------------------

@@ -10,14 +10,15 @@ from __future__ import annotations
 
 import difflib
 import re
+from typing import NoReturn
 
 from dsl.env import Env
 from dsl.errors import DslError
 from dsl.grammar import BY_OP, HOLE, KEYWORDS, NUMBER, OVERLOADS, STORAGE_NAME, TEMPLATE_NAME, TILE_CODE, Rule
-
-_PSEUDO = frozenset({NUMBER, TILE_CODE, TEMPLATE_NAME, STORAGE_NAME})
 from dsl.syntax import Node, to_text
 from dsl.types import Type
+
+_PSEUDO = frozenset({NUMBER, TILE_CODE, TEMPLATE_NAME, STORAGE_NAME})
 
 _VAR = re.compile(r"#(\d+)$")
 A, B, F, V, O, T, VOID, ANY = (Type.ACTION, Type.BOOL, Type.FLOAT, Type.VECTOR,
@@ -60,14 +61,14 @@ class _Checker:
         self.source = source
         self.origin = origin
         self.res = Resolution()
-        self._keep = []          # nodes whose id() keys the resolution stay alive
+        self._keep: list[Node] = []          # nodes whose id() keys the resolution stay alive
 
     # --- errors --------------------------------------------------------------
-    def fail(self, msg: str, node: Node):
+    def fail(self, msg: str, node: Node) -> NoReturn:
         line, col = node.pos if node.pos else (None, None)
         raise DslError(msg, source=self.source, line=line, col=col, origin=self.origin)
 
-    def unknown(self, node: Node):
+    def unknown(self, node: Node) -> NoReturn:
         name = node.op
         env = self.env
         known = sorted(KEYWORDS) + list(env.names) + list(env.templates)
@@ -156,13 +157,13 @@ class _Checker:
             return self.note(node, binders, "rule", row, O)
         if op in ("maxDirection", "foreach", "for"):
             row = head
-            types = []
+            arg_types: list[Type] = []
             for k, (a, want) in enumerate(zip(args, row.args)):
                 inner = binders + (row.binder_type,) if row.binder_arg == k else binders
                 got = self.check(a, inner)
                 if want is not ANY:
                     self.want(node, k, got, want)
-                types.append(got)
+                arg_types.append(got)
             if op == "maxDirection" and not has_var(args[0]):
                 self.fail(f"the argument of maxDirection must depend on its direction "
                           f"#{len(binders)}, got {_show(args[0])}", args[0])
@@ -186,9 +187,9 @@ class _Checker:
             for k, (w, g) in enumerate(zip(r.args, types)):
                 if w is not ANY and w is not g:
                     self.want(node, k, g, w)
-        got = " ".join(str(t) for t in types)
+        got_text = " ".join(str(t) for t in types)
         forms = " or ".join(r.signature() for r in fits)
-        self.fail(f"'{op}' takes {forms}; got ({op} {got}): {_show(node)}", node)
+        self.fail(f"'{op}' takes {forms}; got ({op} {got_text}): {_show(node)}", node)
 
     def permitted(self, r: Rule, node: Node):
         if r.effect and not self.env.effects:

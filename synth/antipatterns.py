@@ -151,10 +151,12 @@ ANTIPATTERNS: tuple[Antipattern, ...] = (
     _o("less-x2-x2", "<", "(< (x2 a) (x2 b)) is (< a b)",
        lambda st, ch, f: st.key[ch[0]] == "x2" and st.key[ch[1]] == "x2"),
     _o("less-x2-alignment", "<",
-       "(< (x2 ..) (alignment ..)) is rejected; the original's mirror test repeats it, so (< (alignment ..) (x2 ..)) stays",
+       "(< (x2 ..) (alignment ..)) is rejected; the original's mirror test repeats it, "
+       "so (< (alignment ..) (x2 ..)) stays",
        lambda st, ch, f: st.key[ch[0]] == "x2" and st.key[ch[1]] == "alignment"),
     _o("less-distance-alignment", "<",
-       "(< (distance ..) (alignment ..)) is rejected; the mirror test repeats it, so (< (alignment ..) (distance ..)) stays",
+       "(< (distance ..) (alignment ..)) is rejected; the mirror test repeats it, "
+       "so (< (alignment ..) (distance ..)) stays",
        lambda st, ch, f: st.key[ch[0]] == "distance" and st.key[ch[1]] == "alignment"),
     _o("less-constant-x2-distance", "<", "constant against (x2 (distance ..)), in either order",
        lambda st, ch, f: any(st.key[a] == "constant" and st.key[b] == "x2"

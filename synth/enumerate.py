@@ -71,7 +71,7 @@ class Store:
         self.length: list[int] = []
         self.free: list[bool] = []
         self.mask: list[int] = []
-        self.bags = {t: [[]] for t in grammar.types}
+        self.bags: dict = {t: [[]] for t in grammar.types}
         self.size = 0                  # lengths complete
         self.current = 0               # the length being built
         self.considered = 0            # nodes formed (kept or not)

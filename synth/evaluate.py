@@ -20,16 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from synth.protocol import GameFactory
+
 COMPILED_CACHE = 64     # programs kept compiled per worker
 UNTESTED = -1000.0      # a seed's mean before its first rollout
-
-
-def default_game(spec_source: str, spec_file: str):
-    """The engine's Game for a spec text (imported here: a process that only
-    enumerates never loads the physics)."""
-    from beyond_grid.engine import Game
-    from beyond_grid.spec import parse_spec
-    return Game(parse_spec(spec_source, spec_file))
 
 
 @dataclass(frozen=True)
@@ -53,12 +47,16 @@ class RolloutResult:
 
 
 class Evaluator:
-    """Runs rollouts for one game; `game_factory(source, file)` builds it."""
+    """Runs rollouts for one game; `game_factory(source, file)` builds it
+    (`synth.protocol.GameFactory`; the engine's is
+    `beyond_grid.factory.game_from_source`)."""
 
-    def __init__(self, spec_source: str, spec_file: str, game_factory=None):
+    def __init__(self, spec_source: str, spec_file: str, game_factory: GameFactory | None):
+        if game_factory is None:
+            raise ValueError("an evaluator needs a game factory (synth imports no engine)")
         self.spec_source = spec_source
         self.spec_file = spec_file
-        self.factory = game_factory or default_game
+        self.factory = game_factory
         self._game = None
         self._compiled: OrderedDict = OrderedDict()
         self._idle_since = time.perf_counter()
@@ -172,4 +170,4 @@ class Candidate:
         return -math.inf if self.cut else self.low
 
 
-__all__ = ["Candidate", "Evaluator", "Rollout", "RolloutResult", "SeedStats", "UNTESTED", "default_game"]
+__all__ = ["Candidate", "Evaluator", "Rollout", "RolloutResult", "SeedStats", "UNTESTED"]

@@ -1,8 +1,12 @@
 """What a search leaves in its output directory, and its progress lines.
 
     history.jsonl   one JSON object a line: start, the baseline, every new
-                    best, periodic snapshots, errors, end (written and flushed
-                    as they come, so an interrupted search leaves everything)
+                    best, periodic snapshots, errors, worker replacements,
+                    resumes, end (written and flushed as they come, so an
+                    interrupted search leaves everything; a resumed search
+                    appends to it)
+    state.json      the checkpoint `--resume` goes on from (written by the
+                    search, atomically, about every second)
     best.dsl        the best program so far (rewritten on every new best)
     summary.json    the result: best, baseline, discoveries, best per length,
                     scores on the search and held-out seeds, counters, timing,
@@ -27,13 +31,31 @@ def _fmt(v) -> str:
 class Recorder:
     """Receives the search's records (call it with each); writes the files."""
 
-    def __init__(self, out_dir: str | Path, stream=sys.stderr, quiet: bool = False):
+    def __init__(self, out_dir: str | Path, stream=sys.stderr, quiet: bool = False, append: bool = False):
+        """`append`: a resumed search's recorder: history.jsonl goes on (after
+        a line a kill cut short) and the progress points are read back."""
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
-        self.history = open(self.dir / "history.jsonl", "w", encoding="utf-8")
+        self.points: list[tuple[float, float]] = []
+        path = self.dir / "history.jsonl"
+        cut = False
+        if append and path.exists():
+            text = path.read_text(encoding="utf-8", errors="replace")
+            cut = bool(text) and not text.endswith("\n")
+            for line in text.splitlines():
+                try:
+                    rec = json.loads(line)
+                except ValueError:
+                    continue            # the line a kill cut short
+                if (isinstance(rec, dict) and rec.get("event") in ("baseline", "best")
+                        and rec.get("best_program") is not None):
+                    self.points.append((rec["elapsed"], rec["best_score"]))
+        self.history = open(path, "a" if append else "w", encoding="utf-8")
+        if cut:
+            self.history.write("\n")
         self.stream = stream
         self.quiet = quiet
-        self.points: list[tuple[float, float]] = []
+        self.checkpoint = self.dir / "state.json"
 
     def __call__(self, rec: dict):
         self.history.write(json.dumps(rec) + "\n")
@@ -43,6 +65,13 @@ class Recorder:
             # (a baseline longer than the search's bound is no best: not written)
             self.points.append((rec["elapsed"], rec["best_score"]))
             _write_atomic(self.dir / "best.dsl", rec["best_program"] + "\n")
+        if event == "worker" and not self.quiet:
+            self.stream.write(f"[{rec['elapsed']:7.1f}s] {rec['message']}\n")
+            self.stream.flush()
+        elif event == "resume" and not self.quiet:
+            self.stream.write(f"[{rec['elapsed']:7.1f}s] resumed: {rec['settled']} candidates settled, "
+                              f"best {_fmt(rec['best_score'])} {rec['best_program'] or ''}\n")
+            self.stream.flush()
         if not self.quiet and event in ("baseline", "best", "snapshot", "error"):
             self.stream.write(self.line(rec) + "\n")
             self.stream.flush()
@@ -59,8 +88,9 @@ class Recorder:
         mark = "  NEW " if rec["event"] == "best" else "  "
         return head + mark + (rec["best_program"] or "")
 
-    def finish(self, result, game=None, picture: bool = True) -> list[str]:
-        """Write the summary and pictures; returns the files written."""
+    def finish(self, result, draw=None, picture: bool = True) -> list[str]:
+        """Write the summary and pictures; returns the files written.
+        `draw(program, path)` draws best.png (the CLI's: synth renders nothing)."""
         self.history.close()
         written = [str(self.dir / "history.jsonl")]
         summary = result.to_json()
@@ -72,10 +102,11 @@ class Recorder:
         progress_png(self.points, result.elapsed, self.dir / "progress.png",
                      f"{result.game}: best score over time")
         written.append(str(self.dir / "progress.png"))
-        if picture and game is not None and result.best is not None:
-            from beyond_grid.render import record
-            record(game, game.compile(result.best.program), game.spec.seeds[0], self.dir / "best.png")
+        if picture and draw is not None and result.best is not None:
+            draw(result.best.program, self.dir / "best.png")
             written.append(str(self.dir / "best.png"))
+        if self.checkpoint.exists():
+            written.append(str(self.checkpoint))
         return written
 
 

@@ -29,12 +29,16 @@ baseline, one per new overall best, periodic snapshots, errors, end.
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import os
 import queue
 import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
-from typing import Callable
+from pathlib import Path
+from typing import Callable, Iterator
 
 from dsl.syntax import parse, size as node_size
 from synth.enumerate import Halted, Store
@@ -43,9 +47,16 @@ from synth.filter import CandidateFilter
 from synth.grammar import search_grammar
 from synth.matcher import Matcher
 from synth.pool import SerialPool, make_pool
+from synth.protocol import GameFactory, SpecLike
 
 BASELINE, HELDOUT = -1, -2          # Rollout.index of the baseline's and held-out rollouts
 PREFETCH = 4096                     # candidates the enumeration thread may run ahead
+STATE_VERSION = 1
+CHECKPOINT_EVERY = 1.0              # seconds between checkpoints (and on every discovery)
+# the options a resumed search must share with the one it continues (the
+# others, e.g. minutes, workers, backend, may change)
+RESUME_KEYS = ("max_size", "min_size", "seeds", "seed_order", "disabled", "ours", "antipatterns",
+               "early_stop", "baseline", "max_candidates")
 
 
 @dataclass
@@ -163,10 +174,50 @@ class _Producer(threading.Thread):
         self.join(timeout=10)
 
 
+class ResumeError(ValueError):
+    """A checkpoint that cannot be resumed by this search (one line)."""
+
+
+def _spec_hash(spec) -> str:
+    return hashlib.sha256(spec.source.encode("utf-8")).hexdigest()[:16]
+
+
+def load_state(path: str | Path) -> dict:
+    """A checkpoint written by `Search` (state.json); ResumeError if unreadable."""
+    path = Path(path)
+    try:
+        state = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ResumeError(f"{path}: no checkpoint to resume (run the search without --resume first)") from None
+    except (OSError, ValueError) as exc:
+        raise ResumeError(f"{path}: unreadable checkpoint: {exc}") from None
+    if not isinstance(state, dict) or state.get("version") != STATE_VERSION:
+        raise ResumeError(f"{path}: not a version-{STATE_VERSION} search checkpoint")
+    return state
+
+
+def _best_from(d: dict | None) -> Best | None:
+    if d is None:
+        return None
+    d = dict(d)
+    d["score"] = -math.inf if d["score"] is None else d["score"]
+    d["scores"] = {k: (-math.inf if v is None else v) for k, v in d["scores"].items()}
+    return Best(**d)
+
+
 class Search:
-    def __init__(self, spec, config: SearchConfig, on_record: Callable[[dict], None] | None = None,
-                 game_factory=None):
+    def __init__(self, spec: SpecLike, config: SearchConfig, on_record: Callable[[dict], None] | None = None,
+                 game_factory: GameFactory | None = None, checkpoint: str | Path | None = None,
+                 resume: dict | None = None):
+        """`checkpoint`: a path (state.json) rewritten atomically as candidates
+        settle, every CHECKPOINT_EVERY seconds, on each discovery and at the
+        end; `resume`: such a checkpoint (`load_state`) to go on from."""
         config.check()
+        if game_factory is None:
+            raise ValueError("a search needs a game_factory (synth imports no engine: "
+                             "the engine's is beyond_grid.factory.game_from_source)")
+        self.checkpoint = None if checkpoint is None else Path(checkpoint)
+        self.resume_state = resume
         self.spec = spec
         self.cfg = config
         self.on_record = on_record or (lambda rec: None)
@@ -189,13 +240,98 @@ class Search:
         self.best: Best | None = None
         self.discoveries: list[Best] = []
         self.c = dict(candidates=0, tested=0, cut=0, rollouts=0, wasted=0, frames=0, errors=0,
-                      baseline_rollouts=0, enum_s=0.0, filter_s=0.0, sim_s=0.0, compile_s=0.0, cpu_s=0.0, wait_s=0.0)
-        self.t0 = None
+                      baseline_rollouts=0, worker_restarts=0, enum_s=0.0, filter_s=0.0, sim_s=0.0,
+                      compile_s=0.0, cpu_s=0.0, wait_s=0.0)
+        self.t0: float = time.perf_counter()
         self.frontier = 0
+        self.skip = 0                   # candidates settled before a resume
+        self.elapsed_before = 0.0       # the time the searches it resumes took
+        self.baseline_done = False
+        self.restarts = 0
+        self._last_checkpoint = 0.0
+        self._consistent = True
+        # the loop's state (set again by run)
+        self.active: dict[int, Candidate] = {}
+        self.done: dict[int, Candidate] = {}
+        self.next_settle = 0
+        self.prefix_best: float | None = None
+        self.exhausted = False
+        self.stop_reason = "exhausted"
+        self.max_active = 2
+        self._gen: Iterator[tuple[int, str, int]] = iter(())
+        self._producer: _Producer | None = None
+        if resume is not None:
+            self._check_resume(resume)
+
+    # --- checkpoints ------------------------------------------------------------------
+    def _check_resume(self, state: dict):
+        if state.get("game") != self.spec.name:
+            raise ResumeError(f"the checkpoint is a search of {state.get('game')}, not {self.spec.name}")
+        if state.get("spec_hash") != _spec_hash(self.spec):
+            raise ResumeError(f"{self.spec.name}: the game's spec changed since the checkpoint")
+        old, new = state.get("config", {}), asdict(self.cfg)
+        for k in RESUME_KEYS:
+            a, b = old.get(k), new[k]
+            if isinstance(a, list):
+                a = tuple(a)
+            if a != b:
+                raise ResumeError(f"--resume: {k} is {b!r} but the checkpoint's search had {a!r}")
+
+    def _restore(self, state: dict):
+        self.skip = self.next_settle = int(state["settled"])
+        self.prefix_best = state["prefix_best"]
+        self.baseline = _best_from(state["baseline"])
+        self.baseline_done = bool(state["baseline_done"])
+        self.best = _best_from(state["best"])
+        self.discoveries = [b for d in state["discoveries"] if (b := _best_from(d)) is not None]
+        for k, v in state["counters"].items():
+            if k in self.c:
+                self.c[k] = v
+        self.c["candidates"] = self.c["tested"] = self.skip
+        self.frontier = int(state["frontier"])
+        self.elapsed_before = float(state["elapsed"])
+        self.restarts = int(state.get("restarts", 0))
+        import numpy as np
+        for s, (mean, n) in state["seed_stats"].items():
+            seed = int(s)
+            if seed in self.stats.mean:
+                self.stats.mean[seed] = np.float32(mean)
+                self.stats.tests[seed] = int(n)
+
+    def state(self, final: bool = False) -> dict:
+        """The checkpoint: everything settled, so that a search resumed from it
+        ends as the uninterrupted one (candidates under way are run again)."""
+        return _finite({
+            "version": STATE_VERSION, "game": self.spec.name, "spec_hash": _spec_hash(self.spec),
+            "config": asdict(self.cfg), "settled": self.next_settle, "prefix_best": self.prefix_best,
+            "baseline_done": self.baseline_done,
+            "baseline": None if self.baseline is None else asdict(self.baseline),
+            "best": None if self.best is None else asdict(self.best),
+            "discoveries": [asdict(d) for d in self.discoveries],
+            "counters": dict(self.c), "frontier": self.frontier, "elapsed": round(self.elapsed(), 3),
+            "restarts": self.restarts,
+            "seed_stats": {str(s): [float(self.stats.mean[s]), self.stats.tests[s]] for s in self.seeds},
+            "final": final, "stopped": self.stop_reason if final else None,
+        })
+
+    def _save(self, final: bool = False, force: bool = False):
+        if self.checkpoint is None or not self._consistent:
+            return      # (interrupted while settling: the previous checkpoint stands)
+        now = time.perf_counter()
+        if not (final or force or now - self._last_checkpoint >= CHECKPOINT_EVERY):
+            return
+        self._last_checkpoint = now
+        path = self.checkpoint
+        tmp = path.with_name(path.name + ".tmp")
+        with open(tmp, "w", encoding="utf-8") as f:
+            json.dump(self.state(final), f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
 
     # --- records ---------------------------------------------------------------
     def elapsed(self) -> float:
-        return time.perf_counter() - self.t0
+        return self.elapsed_before + time.perf_counter() - self.t0
 
     def snapshot(self) -> dict:
         c, b, st = self.c, self.best, self.store
@@ -237,6 +373,11 @@ class Search:
             ok = filt.reject(st, i) is None
             t3 = clock()
             c["filter_s"] += t3 - t2
+            if ok and index < self.skip:       # settled before the resume
+                index += 1
+                c["enum_s"] += t2 - t + clock() - t3
+                t = clock()
+                continue
             if ok:
                 item = (index, st.text(i), st.length[i])
                 index += 1
@@ -369,7 +510,10 @@ class Search:
 
     def _settle(self):
         """Settle finished candidates in enumeration order (see the module doc)."""
+        found_any = settled = False
+        self._consistent = False        # a Ctrl-C in here must not reach a checkpoint
         while self.next_settle in self.done:
+            settled = True
             cand = self.done.pop(self.next_settle)
             self.next_settle += 1
             self.c["tested"] += 1
@@ -384,16 +528,20 @@ class Search:
                 found = Best(cand.program, cand.low, cand.size, cand.index,
                              {str(s): cand.scores[s] for s in self.seeds}, cand.index + 1)
                 self.discoveries.append(found)
+                found_any = True
                 if self.best is None or found.score > self.best.score:
                     self.best = found
                     self._emit("best", scores=found.scores, tests=found.tests)
             if self.prefix_best is None or cand.low > self.prefix_best:
                 self.prefix_best = cand.low
+        self._consistent = True
+        if settled:
+            self._save(force=found_any)
 
     # --- the baseline -----------------------------------------------------------------
     def _score_baseline(self, pool):
         text = (self.spec.policies or {}).get("original") if self.cfg.baseline else None
-        if not text:
+        if not text or self.baseline_done:
             return
         try:
             length = node_size(parse(text, origin=f"{self.spec.name}: policies.original"))
@@ -402,7 +550,9 @@ class Search:
             return
         scores = self._run_all(pool, text, self.seeds, BASELINE)
         self.c["baseline_rollouts"] += len(self.seeds)
+        self.baseline_done = True
         if scores is None:
+            self._save(force=True)
             return
         self.baseline = Best(text, min(scores.values()), length, BASELINE,
                              {str(s): scores[s] for s in self.seeds}, 0, "baseline")
@@ -413,6 +563,7 @@ class Search:
             self.best = self.baseline
         self._emit("baseline", program=text, score=self.baseline.score, length=length,
                    scores=self.baseline.scores)
+        self._save(force=True)
 
     def _run_all(self, pool, program: str, seeds, index: int) -> dict | None:
         """One program on every seed, all in parallel; None after an error (recorded)."""
@@ -421,6 +572,7 @@ class Search:
         got, error = {}, None
         while pool.pending():
             res = pool.next(timeout=1.0)
+            self._notes(pool)
             if res is None:
                 continue
             if res.error is not None and error is None:
@@ -436,11 +588,25 @@ class Search:
     def run(self) -> SearchResult:
         cfg = self.cfg
         self.t0 = time.perf_counter()
+        # a resumed search's --minutes is this run's budget
         deadline = None if cfg.minutes is None else self.t0 + 60.0 * cfg.minutes
+        self.active = {}
+        self.done = {}
+        self.next_settle = 0
+        self.prefix_best = None
+        self.exhausted = False
+        self.stop_reason = "exhausted"
+        if self.resume_state is not None:
+            self._restore(self.resume_state)
         self._emit("start", game=self.spec.name, config=asdict(cfg), seeds=self.seeds,
                    grammar=[e.name for e in self.grammar.entries], antipatterns=self.matcher.names(),
                    unmatchable_patterns=self.matcher.unmatchable, has_use=self.grammar.has_use,
-                   min_length=self.grammar.min_length, max_length=self.grammar.max_length)
+                   min_length=self.grammar.min_length, max_length=self.grammar.max_length,
+                   resumed=self.resume_state is not None)
+        if self.resume_state is not None:
+            self._emit("resume", settled=self.skip, discoveries=len(self.discoveries),
+                       seed_means={str(s): m for s, m in self.stats.means().items()})
+        self._save(force=True)
 
         def new_pool():
             return make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers,
@@ -449,19 +615,14 @@ class Search:
         pool = new_pool()
         slots = max(1, pool.workers)
         self.max_active = 2 * slots
-        self.active: dict[int, Candidate] = {}
-        self.done: dict[int, Candidate] = {}
-        self.next_settle = 0
-        self.prefix_best: float | None = None
-        self.exhausted = False
-        self.stop_reason = "exhausted"
         self._gen = self._stream()
         self._producer = None
         next_snap = self.t0 + cfg.snapshot_every
         try:
             self._score_baseline(pool)
             if cfg.prefetch and not isinstance(pool, SerialPool):
-                # started after the pool: no fork while the thread runs
+                # started after the pool's forks; a replacement worker forked
+                # later (synth.pool) touches nothing the thread may hold
                 self._producer = _Producer(self._gen, self.store)
                 self._producer.start()
             while True:
@@ -484,6 +645,7 @@ class Search:
                     continue
                 wait = 0.5 if deadline is None else max(0.0, min(0.5, deadline - now))
                 res = pool.next(timeout=wait)
+                self._notes(pool)
                 if res is not None:
                     self._absorb(res)
                 if time.perf_counter() >= next_snap:
@@ -494,6 +656,7 @@ class Search:
         finally:
             if self._producer is not None:
                 self._producer.end()      # before any new pool forks
+            self._save(final=True)
         heldout = evals = None
         if self.best is not None:
             evals = _summary(self.seeds, [self.best.scores[str(s)] for s in self.seeds])
@@ -516,11 +679,19 @@ class Search:
             dict(self.c), heldout, evals, self.baseline, list(self.discoveries), self.by_length(),
             [{"size": n, "kept": k, "actions": a} for n, (k, a) in enumerate(zip(st.built, st.goal_built)) if n],
             {str(s): m for s, m in self.stats.means().items()})
+        self._save(final=True)
         timing = ("enum_s", "filter_s", "sim_s", "compile_s", "cpu_s", "wait_s")
         self._emit("end", stopped=self.stop_reason, heldout=heldout, eval=evals,
                    discoveries=len(self.discoveries),
                    timing={k: round(self.c[k], 4) for k in timing})
         return result
+
+    def _notes(self, pool):
+        """The pool's reports (a worker died and was replaced): one record each."""
+        for note in pool.notes():
+            self.restarts += 1
+            self.c["worker_restarts"] = self.restarts
+            self._emit("worker", message=note)
 
     def by_length(self) -> list[dict]:
         """The original's bestPolicies: for each l up to the bound (or, short of
@@ -550,9 +721,11 @@ def _summary(seeds, scores) -> dict:
             "mean": round(sum(scores) / len(scores), 4)}
 
 
-def search(spec, config: SearchConfig, on_record=None, game_factory=None) -> SearchResult:
+def search(spec: SpecLike, config: SearchConfig, on_record=None, game_factory: GameFactory | None = None,
+           checkpoint: str | Path | None = None, resume: dict | None = None) -> SearchResult:
     """Run one search (see `Search`)."""
-    return Search(spec, config, on_record, game_factory).run()
+    return Search(spec, config, on_record, game_factory, checkpoint, resume).run()
 
 
-__all__ = ["BASELINE", "Best", "HELDOUT", "Search", "SearchConfig", "SearchResult", "search"]
+__all__ = ["BASELINE", "Best", "HELDOUT", "RESUME_KEYS", "ResumeError", "Search", "SearchConfig",
+           "SearchResult", "load_state", "search"]

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-CLI = [sys.executable, "-m", "beyond_grid"]
+CLI = [sys.executable, "-m", "beyond_grid_cli"]
 
 
 def run(*args, timeout=300):
@@ -52,6 +52,7 @@ def test_play_json_is_one_object():
     assert out["min"] == min(out["scores"])
 
 
+@pytest.mark.slow           # every game's original policies, one process each (~10 s)
 def test_play_runs_the_original_programs_unchanged():
     r = run("play", "chase", "--policy", "original", "--seeds", "1", "--json")
     assert r.returncode == 0, r.stderr
@@ -134,6 +135,6 @@ def test_broken_spec_file_is_one_line(tmp_path):
 
 
 def test_help_on_every_command():
-    for cmd in ("games", "describe", "play", "render", "search"):
+    for cmd in ("games", "describe", "play", "render", "search", "ppo"):
         r = run(cmd, "--help")
         assert r.returncode == 0 and "usage:" in r.stdout

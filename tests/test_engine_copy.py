@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -178,7 +177,7 @@ def test_fast_draws_are_rng_unit():
     sim = ep.sim
     ep.run(stop=3)
     for me in (-1, 0, 5):
-        for k in range(1, 4):
+        for _k in range(1, 4):
             u = sim._unit(me)
             assert u == rng.unit(9, rng.FRAME, me + 1, 3, sim.state.draws[me])
     assert sim.state.draws[5] == 3

@@ -7,7 +7,6 @@ tests exercise the engine alone; test_engine_dsl.py runs DSL text.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 

@@ -106,3 +106,33 @@ def test_more_rays_than_one_pybullet_call_takes():
     assert d[8500] == pytest.approx(1.8)
     assert d[0] == MAXT and d[-1] == MAXT
     w.close()
+
+
+def test_batched_sweeps_are_kept_per_block_and_match_fresh_casts():
+    """A batch of k*32 rays gives, bit for bit, what its blocks give cast alone
+    (the Sim keeps results per 32-ray block until something moves), and the
+    kept results are read-only."""
+    solid = np.zeros((8, 8), dtype=bool)
+    solid[4, 4] = solid[2, 5] = True
+    sim = scene([(tpl("A", ("sphere", 0.4)), -0.7, 0.3),
+                 (tpl("Wall", ("cuboid", 1.0, 1.0, 1.0), blocks_vision=True), 2.0, -2.0)],
+                level=Lv(solid))
+    a = np.linspace(0.0, 2 * math.pi, 128, endpoint=False) + 0.01
+    ux, uy = np.cos(a), np.sin(a)
+    alone = []
+    for c in range(4):
+        sim._cache.clear()
+        alone.append(np.array(sim.sweep(0, ux[32 * c:32 * (c + 1)], uy[32 * c:32 * (c + 1)])))
+    sim._cache.clear()
+    whole = sim.sweep(0, ux, uy)
+    assert whole.tobytes() == np.concatenate(alone).tobytes()
+    assert not whole.flags.writeable
+    # blocks 1 and 3 known: only 0 and 2 are cast, the answer is the same
+    sim._cache.clear()
+    sim.sweep(0, ux[32:64], uy[32:64])
+    sim.sweep(0, ux[96:], uy[96:])
+    rays = sim.world.rays
+    again = sim.sweep(0, ux, uy)
+    assert again.tobytes() == whole.tobytes()
+    assert sim.world.rays - rays <= 64 + 64      # at most the 64 unknown rays (and their 0.1 rule)
+    assert sim.sweep(0, ux, uy).tobytes() == whole.tobytes()

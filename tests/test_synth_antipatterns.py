@@ -153,7 +153,8 @@ EXAMPLES = {
                     ["(x2 p)", "(x2 (raydist w))"], ()),
     "rotate-argument": (["(left #0)", "(right (left w))", "(left (from cat))", "(left randomDirection)",
                          # the parser reads an unknown head as a template test: build it
-                         Node("right", (Node("averageDirection", (parse("(raydist #0)"),)),))], ["(left (to cat))", "(right (dir self))"], ()),
+                         Node("right", (Node("averageDirection", (parse("(raydist #0)"),)),))],
+                        ["(left (to cat))", "(right (dir self))"], ()),
     "right-of-difference": (["(right (- w (to cat)))"], ["(left (- w (to cat)))"], ()),
     "rotate-rotated-difference": (["(left (- (left w) (to cat)))", "(right (- (right w) w))"],
                                   ["(left (- w (to cat)))"], ()),

@@ -14,7 +14,7 @@ from dsl.syntax import parse
 from synth.antipatterns import ANTIPATTERNS
 from synth.plot import progress_png
 
-CLI = [sys.executable, "-m", "beyond_grid"]
+CLI = [sys.executable, "-m", "beyond_grid_cli"]
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -1,11 +1,16 @@
-"""`beyond-grid`: the command line.
+"""`beyond-grid` (`python -m beyond_grid_cli`): the command line, on top of
+every package (dsl <- beyond_grid <- synth <- this); it hands the search the
+engine as a game factory (`beyond_grid.factory.game_from_source`).
 
     beyond-grid games
     beyond-grid describe GAME [--json]
     beyond-grid play GAME --policy PROGRAM [--seeds N | --seed-list S,S] [--json] [--trace FILE.jsonl]
     beyond-grid render GAME --policy PROGRAM --seed S -o out.gif|out.mp4|out.png
     beyond-grid search GAME [--minutes M] [--workers W] [--max-size S] [--backend local|ray]
-                            [--address ADDR] [--out DIR]
+                            [--address ADDR] [--out DIR] [--resume]
+    beyond-grid sketch GAME SKETCH [--max-size N] [--antipattern P ...] [--minutes M] [--workers W]
+                            [--out DIR] [--seeds N]
+    beyond-grid tool        (JSON-RPC 2.0 on stdin/stdout; docs/agent.md)
 
 GAME is a game's name (case-insensitive) or a path to a spec file; PROGRAM is
 program text, `@file`, or `original`, `reference`, `trivial` (the spec's
@@ -18,9 +23,9 @@ import argparse
 import json
 import sys
 
+from beyond_grid.specio import SpecError
 from dsl import DslError
 from dsl.__main__ import read_program
-from beyond_grid.specio import SpecError
 
 EXIT_USAGE = 2
 COUNTS_MAX_SIZE = 16
@@ -241,24 +246,40 @@ def cmd_search(args) -> int:
             raise CliError(f"--counts builds every expression up to --max-size; "
                            f"at most {COUNTS_MAX_SIZE} (the kept expressions are built), got {size}")
         return _print_counts(game.spec, size, cfg)
+    from beyond_grid.factory import game_from_source
     from synth.pool import PoolError
     from synth.record import Recorder
-    from synth.search import Search
+    from synth.search import ResumeError, Search, load_state
     out = args.out or f"out/search/{game.spec.name.lower()}"
+    state = None
+    if args.resume:
+        try:
+            state = load_state(f"{out}/state.json")
+        except ResumeError as exc:
+            raise CliError(str(exc)) from None
     try:
-        recorder = Recorder(out, quiet=args.quiet)
+        recorder = Recorder(out, quiet=args.quiet, append=state is not None)
     except OSError as exc:
         raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    try:
+        run = Search(game.spec, cfg, recorder, game_from_source, checkpoint=recorder.checkpoint, resume=state)
+    except ResumeError as exc:
+        raise CliError(str(exc)) from None
     budget = f"{cfg.minutes:g} min" if cfg.minutes else "no time limit"
     bound = f", sizes up to {cfg.max_size}" if cfg.max_size else ""
     if not args.quiet:
-        print(f"searching {game.spec.name}: {budget}{bound}, {cfg.workers} worker(s) ({cfg.backend}), "
-              f"writing {out}/ (Ctrl-C ends it cleanly)", file=sys.stderr)
+        how = "resuming" if state is not None else "searching"
+        print(f"{how} {game.spec.name}: {budget}{bound}, {cfg.workers} worker(s) ({cfg.backend}), "
+              f"writing {out}/ (Ctrl-C ends it cleanly; --resume goes on)", file=sys.stderr)
     try:
-        result = Search(game.spec, cfg, recorder).run()
+        result = run.run()
     except PoolError as exc:
         raise CliError(str(exc)) from None
-    files = recorder.finish(result, game, picture=not args.no_pictures)
+
+    def draw(program, path):
+        from beyond_grid.render import record
+        record(game, game.compile(program), game.spec.seeds[0], path)
+    files = recorder.finish(result, draw, picture=not args.no_pictures)
     b = result.best
     c = result.counters
     rpt = c["rollouts"] / c["tested"] if c["tested"] else float("nan")
@@ -267,14 +288,59 @@ def cmd_search(args) -> int:
     if b is None:
         print("no candidate was scored")
     else:
+        ev = result.eval or {}
         print(f"best (size {b.size}): {b.program}")
-        print(f"  search seeds   min {result.eval['min']:g}  mean {result.eval['mean']:.2f}  "
-              f"over {len(result.eval['seeds'])}")
+        print(f"  search seeds   min {ev['min']:g}  mean {ev['mean']:.2f}  over {len(ev['seeds'])}")
         if result.heldout:
             h = result.heldout
             print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
     print("wrote " + ", ".join(files))
     return 0
+
+
+def cmd_sketch(args) -> int:
+    """A sketch search (synth.sketch): the best completed policy per fragment size."""
+    from beyond_grid.factory import game_from_source
+    from synth.pool import PoolError
+    from synth.record import Recorder
+    from synth.search import SearchConfig
+    from synth.sketch import SketchError, SketchSearch
+    game = _game(args.game)
+    text, _ = read_program(args.sketch)
+    workers = 0 if args.workers is None else args.workers
+    cfg = SearchConfig(minutes=args.minutes, max_size=args.max_size, workers=workers, seeds=args.seeds,
+                       snapshot_every=args.snapshot_every)
+    try:
+        cfg.check()
+        run = SketchSearch(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source)
+    except (SketchError, ValueError) as exc:
+        raise CliError(str(exc)) from None
+    out = args.out or f"out/sketch/{game.spec.name.lower()}"
+    try:
+        recorder = Recorder(out, quiet=args.quiet)
+    except OSError as exc:
+        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    run.on_record = recorder
+    try:
+        result = run.run()
+    except PoolError as exc:
+        raise CliError(str(exc)) from None
+    files = recorder.finish(result, None, picture=False)
+    print(f"{game.spec.name}: sketch {result.sketch} (hole: {result.hole}"
+          f"{', may use #0' if result.binder else ''}); stopped ({result.stopped}) after "
+          f"{result.elapsed:.1f}s; tested {result.tested} fragments")
+    print(f"Best policies of each hole size up to {result.max_size}:")
+    for row in result.by_size:
+        print(f"{row['size']:3d}  score {row['score']:g}  {row['policy']}  "
+              f"HOLE = {row['fragment']} (size {row['fragment_size']})")
+    print("wrote " + ", ".join(files))
+    return 0
+
+
+def cmd_tool(args) -> int:
+    """JSON-RPC 2.0 over stdin/stdout, one request a line (docs/agent.md)."""
+    from agent_tools.tool import serve
+    return serve()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -326,6 +392,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local: forked processes; ray: Ray actors (the 'cluster' extra)")
     p.add_argument("--address", default=None, help="with --backend ray: an existing cluster's address")
     p.add_argument("--out", default=None, help="output directory (default out/search/GAME)")
+    p.add_argument("--resume", action="store_true",
+                   help="go on from the interrupted (or killed) search in --out (its state.json); "
+                        "give the same options; --minutes is this run's budget")
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
     p.add_argument("--seed-order", choices=("learned", "fixed"), default="learned",
                    help="run each candidate's seeds hardest first (learned) or in order")
@@ -346,10 +415,39 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds between progress lines and snapshot records (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(fn=cmd_search)
+
+    p = sub.add_parser("sketch", help="sketch search: fill a program's holes (docs/agent.md)",
+                       description="Enumerate fragments for the sketch's hole (HOLE, HOLE:type or SUB; "
+                                   "every occurrence gets the same fragment), score each completed "
+                                   "policy, print the best per fragment size.")
+    p.add_argument("game", help="game name or spec file")
+    p.add_argument("sketch", help="the sketch: program text with holes, or @file")
+    p.add_argument("--max-size", type=int, default=None, help="largest fragment size (default 10)")
+    p.add_argument("--antipattern", action="append", default=[], metavar="P",
+                   help="a pattern (DSL text, may use #0) no fragment may contain (repeatable)")
+    p.add_argument("--minutes", type=float, default=None, help="time budget (default: until done)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default 0: in this process)")
+    p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
+    p.add_argument("--out", default=None, help="output directory (default out/sketch/GAME)")
+    p.add_argument("--snapshot-every", type=float, default=10.0, help="seconds between progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(fn=cmd_sketch)
+
+    p = sub.add_parser("tool", help="JSON-RPC 2.0 tool on stdin/stdout for agents (docs/agent.md)")
+    p.set_defaults(fn=cmd_tool)
+
+    p = sub.add_parser("ppo", add_help=False, help="MaskablePPO baseline on a game (the rl extra; docs/rl.md)",
+                       description="beyond-grid ppo GAME --frames N --envs E [--tune] --out DIR "
+                                   "(beyond-grid ppo --help for every option)")
     return ap
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["ppo"]:
+        # ppo owns its options (argparse's REMAINDER would not pass a leading --help on)
+        from beyond_grid.envs.ppo import main as ppo_main
+        return ppo_main(argv[1:])
     ap = build_parser()
     args = ap.parse_args(argv)
     try:
