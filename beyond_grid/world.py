@@ -63,6 +63,8 @@ from typing import Any
 
 import numpy as np
 
+from beyond_grid.movement import ray_box
+
 HZ = 60                   # frames per second (display only; the engine steps once per frame)
 MAX_RAYS = 16383          # pybullet returns nothing for 16384 rays in one call
 NEAR_EXIT = 0.1           # the original's rule: a cell exited within 0.1 is ignored
@@ -416,40 +418,11 @@ class World:
             return None, 0.0, 0.0
         return h[2], h[4][0], h[4][1]
 
-    @staticmethod
-    def _cell_ray(px, py, ux, uy, r, cx, cy):
-        """Graphics.SweepCircle for a cuboid cell (half size 0.5), scalar: the
-        entry distance, or -1 (missed, or exited within 0.1)."""
-        h = 0.5 + r
-        if abs(ux) < AXIS_EPS:
-            if px < cx - h or px > cx + h:
-                return -1.0
-            tx1, tx2 = -math.inf, math.inf
-        else:
-            tx1 = (cx - h - px) / ux
-            tx2 = (cx + h - px) / ux
-            if tx1 > tx2:
-                tx1, tx2 = tx2, tx1
-        if abs(uy) < AXIS_EPS:
-            if py < cy - h or py > cy + h:
-                return -1.0
-            ty1, ty2 = -math.inf, math.inf
-        else:
-            ty1 = (cy - h - py) / uy
-            ty2 = (cy + h - py) / uy
-            if ty1 > ty2:
-                ty1, ty2 = ty2, ty1
-        t_enter = tx1 if tx1 > ty1 else ty1
-        t_exit = tx2 if tx2 < ty2 else ty2
-        if t_enter > t_exit or t_exit <= NEAR_EXIT:
-            return -1.0
-        return t_enter if t_enter > 0.0 else 0.0
-
     def _near_pass(self, px, py, ux, uy, r, cells):
         """The original's per-cell answer over `cells` (scalar), or None."""
         best = None
         for (cx, cy) in cells:
-            t = self._cell_ray(px, py, ux, uy, r, cx, cy)
+            t = ray_box(px, py, ux, uy, r, cx, cy, 0.5, 0.5)   # a cell: half size 0.5
             if t >= 0.0 and (best is None or t < best):
                 best = t
         return best

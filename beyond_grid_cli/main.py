@@ -11,6 +11,8 @@ engine as a game factory (`beyond_grid.factory.game_from_source`).
     beyond-grid sketch GAME SKETCH [--max-size N] [--antipattern P ...] [--minutes M] [--workers W]
                             [--out DIR] [--seeds N]
     beyond-grid tool        (JSON-RPC 2.0 on stdin/stdout; docs/agent.md)
+    beyond-grid mcp         (the same methods as an MCP server over stdio)
+    beyond-grid agent GAME --mode sketch|coding --model M --base-url URL [--minutes 20] [--out DIR]
 
 GAME is a game's name (case-insensitive) or a path to a spec file; PROGRAM is
 program text, `@file`, or `original`, `reference`, `trivial` (the spec's
@@ -303,21 +305,28 @@ def cmd_sketch(args) -> int:
     from beyond_grid.factory import game_from_source
     from synth.pool import PoolError
     from synth.record import Recorder
-    from synth.search import SearchConfig
+    from synth.search import ResumeError, SearchConfig, load_state
     from synth.sketch import SketchError, SketchSearch
     game = _game(args.game)
     text, _ = read_program(args.sketch)
     workers = 0 if args.workers is None else args.workers
     cfg = SearchConfig(minutes=args.minutes, max_size=args.max_size, workers=workers, seeds=args.seeds,
                        snapshot_every=args.snapshot_every)
+    out = args.out or f"out/sketch/{game.spec.name.lower()}"
+    state = None
+    if args.resume:
+        try:
+            state = load_state(f"{out}/state.json")
+        except ResumeError as exc:
+            raise CliError(str(exc)) from None
     try:
         cfg.check()
-        run = SketchSearch(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source)
-    except (SketchError, ValueError) as exc:
+        run = SketchSearch(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source,
+                           checkpoint=f"{out}/state.json", resume=state)
+    except (SketchError, ResumeError, ValueError) as exc:
         raise CliError(str(exc)) from None
-    out = args.out or f"out/sketch/{game.spec.name.lower()}"
     try:
-        recorder = Recorder(out, quiet=args.quiet)
+        recorder = Recorder(out, quiet=args.quiet, append=state is not None)
     except OSError as exc:
         raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
     run.on_record = recorder
@@ -341,6 +350,29 @@ def cmd_tool(args) -> int:
     """JSON-RPC 2.0 over stdin/stdout, one request a line (docs/agent.md)."""
     from agent_tools.tool import serve
     return serve()
+
+
+def cmd_mcp(args) -> int:
+    """The tool's methods as an MCP server over stdio (docs/agent.md section 3)."""
+    try:
+        from agent_tools.mcp_server import serve
+        import mcp.server.fastmcp  # noqa: F401
+    except ImportError as exc:
+        raise CliError(f"beyond-grid mcp needs the agents extra (pip install 'beyond-grid[agents]'): {exc}") from None
+    return serve()
+
+
+def cmd_agent(args) -> int:
+    """An LLM agent (sketching, or the coding-agent baseline) through an OpenAI-compatible endpoint."""
+    try:
+        import openai  # noqa: F401
+    except ImportError as exc:
+        raise CliError(f"beyond-grid agent needs the agents extra (pip install 'beyond-grid[agents]'): {exc}") from None
+    from agent_tools.runner import AgentError, run_agent
+    try:
+        return run_agent(args)
+    except AgentError as exc:
+        raise CliError(str(exc)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -429,12 +461,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="worker processes (default 0: in this process)")
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
     p.add_argument("--out", default=None, help="output directory (default out/sketch/GAME)")
+    p.add_argument("--resume", action="store_true",
+                   help="go on from the interrupted (or killed) sketch search in --out (its state.json); "
+                        "give the same sketch and options; --minutes is this run's budget")
     p.add_argument("--snapshot-every", type=float, default=10.0, help="seconds between progress lines")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(fn=cmd_sketch)
 
     p = sub.add_parser("tool", help="JSON-RPC 2.0 tool on stdin/stdout for agents (docs/agent.md)")
     p.set_defaults(fn=cmd_tool)
+
+    p = sub.add_parser("mcp", help="the tool's methods as an MCP server over stdio (docs/agent.md)")
+    p.set_defaults(fn=cmd_mcp)
+
+    p = sub.add_parser("agent", help="run an LLM agent on a game: agentic sketching or the coding agent",
+                       description="An OpenAI-compatible chat model with tool calling writes policies; "
+                                   "the best by minimum score is kept (docs/agent.md section 4).")
+    p.add_argument("game", help="game name or spec file")
+    p.add_argument("--mode", choices=("sketch", "coding"), default="sketch",
+                   help="sketch: check, evaluate, sketch, describe; coding (the baseline): check, evaluate")
+    p.add_argument("--model", required=True, help="the model name the endpoint serves")
+    p.add_argument("--base-url", required=True, help="the OpenAI-compatible endpoint, as http://127.0.0.1:8000/v1")
+    p.add_argument("--api-key", default=None, help="API key (default: $OPENAI_API_KEY; a dummy for local servers)")
+    p.add_argument("--minutes", type=float, default=20.0, help="wall-clock budget (default 20, the paper's)")
+    p.add_argument("--max-turns", type=int, default=200, help="most model replies (default 200)")
+    p.add_argument("--seeds", type=int, default=None,
+                   help="score on the first N evaluation seeds (default: all)")
+    p.add_argument("--out", default=None, help="output directory (default out/agent/GAME-MODE)")
+    p.add_argument("--request-timeout", type=float, default=600.0, help="seconds per model request (default 600)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(fn=cmd_agent)
 
     p = sub.add_parser("ppo", add_help=False, help="MaskablePPO baseline on a game (the rl extra; docs/rl.md)",
                        description="beyond-grid ppo GAME --frames N --envs E [--tune] --out DIR "

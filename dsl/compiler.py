@@ -654,6 +654,63 @@ _HELPERS.update(PASS=PASS, ZERO=ZERO, NAN=NAN, INF=INF, NONE=NONE)
 # code generation
 # ---------------------------------------------------------------------------
 
+# Rules compiled by filling their arguments' source, in order, into a template.
+_TEMPLATES = {
+    "USE": "_use(rt, me)",
+    "GO": "_go({})",
+    "TURN": "_turn({})",
+    "GOTO": "_goto(rt, me, {})",
+    "EEQ_O": "({} == {})",
+    "EEQ_T": "({} == {})",
+    "EEQ_F": "({} == {})",
+    "LESS": "({} < {})",
+    "MULT_FF": "({} * {})",
+    "DISTANCE_OO": "_distance(rt, {}, {})",
+    "X2_F": "(2.0 * {})",
+    "SELF": "me",
+    "NONE": "-1",
+    "TO": "_to(rt, me, {})",
+    "FROM": "_from(rt, me, {})",
+    "FALSE": "False",
+    "TRUE": "True",
+    "RAYDIST": "_raydist(rt, me, {})",
+    "RUNDIST": "_rundist(rt, me, {}, {})",
+    "GAP": "_gap(rt, me, {})",
+    "TILE": "_tile(rt, me, {})",
+    "NEAR": "_near(rt, {}, {})",
+    "SEES": "_sees(rt, {}, {})",
+    "FOR": "_for({}, lambda: {})",
+    "NOT": "(not {})",
+    "AND": "_and({}, {})",
+    "OR": "_or({}, {})",
+    "COIN": "rt.coin(me)",
+    "CHANGE_TILE_TO": "rt.change_tile(me, {})",
+    "PLUS_FF": "({} + {})",
+    "MINUS_FF": "({} - {})",
+    "OPP_F": "(-{})",
+    "UNIFORM": "rt.uniform(me, {}, {})",
+    "AMOUNT": "_amount(rt, {})",
+    "HOLDER": "_holder(rt, {})",
+    "CLOSEST_T": "_closest_t(rt, {}, {}, {})",
+    "BEAMCAST": "_beamcast(rt, me, {})",
+    "CREATE": "rt.create({})",
+    "RANDOM_DIRECTION": "rt.random_direction(me)",
+    "GET_TEMPLATE": "rt.template_of({})",
+    "ALL": "0",
+    "ALL_VISIBLE": "1",
+    "PUTON": "_put_on(rt, {}, {})",
+    "DAMAGE": "_damage(rt, {}, {}, {})",
+    "DESTROY": "_destroy(rt, {})",
+    "DROP": "rt.drop(me)",
+    "THROW": "_throw(rt, {}, {})",
+    "REWARD": "rt.reward({})",
+    "POSITION_FF": "_position(rt, {}, {}, {})",
+    "POSITION_V": "_position_v(rt, {}, {})",
+    "PAR": "rt.rewrite_tiles({}, {})",
+}
+_TEMPLATES_N = {op: (t, t.count("{}")) for op, t in _TEMPLATES.items()}
+
+
 class _NotVector(Exception):
     """This maxDirection body needs the scalar loop."""
 
@@ -728,36 +785,18 @@ class _Gen:
 
         if op == "DBVAR":
             raise AssertionError("unreachable")
-        if op == "USE":
-            return "_use(rt, me)"
-        if op == "GO":
-            return f"_go({a(0)})"
-        if op == "TURN":
-            return f"_turn({a(0)})"
-        if op == "GOTO":
-            return f"_goto(rt, me, {a(0)})"
-        if op in ("EEQ_O", "EEQ_T", "EEQ_F"):
-            return f"({a(0)} == {a(1)})"
-        if op == "LESS":
-            return f"({a(0)} < {a(1)})"
-        if op == "MULT_FF":
-            return f"({a(0)} * {a(1)})"
+        simple = _TEMPLATES_N.get(op)
+        if simple is not None:
+            text, n = simple
+            return text.format(*[a(k) for k in range(n)])
         if op == "SQUARE":
             t = self.tmp()
             return f"(({t} := {a(0)}) * {t})"
-        if op == "DISTANCE_OO":
-            return f"_distance(rt, {a(0)}, {a(1)})"
         if op == "ALIGNMENT_VV":
             fn = "_alignment_v" if vec is not None else "_alignment"
             return f"{fn}({a(0)}, {a(1)})"
         if op == "CONSTANT":
             return repr(CONSTANT)
-        if op == "X2_F":
-            return f"(2.0 * {a(0)})"
-        if op == "SELF":
-            return "me"
-        if op == "NONE":
-            return "-1"
         if op == "DIR":
             if args[0].op == "self" and not args[0].args:
                 return "rt.heading(me)"
@@ -768,79 +807,33 @@ class _Gen:
         if op == "RIGHT":
             t = self.tmp()
             return f"(({t} := {a(0)})[1], -{t}[0])"
-        if op == "TO":
-            return f"_to(rt, me, {a(0)})"
-        if op == "FROM":
-            return f"_from(rt, me, {a(0)})"
         if op in ("MINUS_VV", "PLUS_VV"):
             s = "-" if op == "MINUS_VV" else "+"
             p, q = self.tmp(), self.tmp()
             return f"(({p} := {a(0)})[0] {s} ({q} := {a(1)})[0], {p}[1] {s} {q}[1])"
         if op == "MAX_DIRECTION":
             return self.maxdir(node, bs)
-        if op == "FALSE":
-            return "False"
-        if op == "TRUE":
-            return "True"
         if op in ("IF_U", "IF"):
             return self.if_(node, r, bs)
-        if op == "RAYDIST":
-            return f"_raydist(rt, me, {a(0)})"
-        if op == "RUNDIST":
-            return f"_rundist(rt, me, {a(0)}, {a(1)})"
-        if op == "GAP":
-            return f"_gap(rt, me, {a(0)})"
-        if op == "TILE":
-            return f"_tile(rt, me, {a(0)})"
         if op == "ALIGNED":
             p, q = self.tmp(), self.tmp()
             return f"(({p} := {a(0)})[0] * ({q} := {a(1)})[0] + {p}[1] * {q}[1] > 0.0)"
-        if op == "NEAR":
-            return f"_near(rt, {a(0)}, {a(1)})"
-        if op == "SEES":
-            return f"_sees(rt, {a(0)}, {a(1)})"
         if op == "SEQ":
             return "(" + ", ".join(a(k) for k in range(len(args))) + ")[-1]"
         if op == "STORE":
             slot = self.kind(args[0], bs)[1]
             return f"rt.store(me, {slot}, {a(1)})"
-        if op == "FOR":
-            return f"_for({a(0)}, lambda: {a(1)})"
         if op == "FOREACH":
             level = len(bs)
             body = self.expr(args[1], bs + (Type.OBJECT,))
             return f"_foreach(rt, {a(0)}, lambda b{level}: {body})"
-        if op == "NOT":
-            return f"(not {a(0)})"
-        if op == "AND":
-            return f"_and({a(0)}, {a(1)})"
-        if op == "OR":
-            return f"_or({a(0)}, {a(1)})"
-        if op == "COIN":
-            return "rt.coin(me)"
-        if op == "CHANGE_TILE_TO":
-            return f"rt.change_tile(me, {a(0)})"
-        if op == "PLUS_FF":
-            return f"({a(0)} + {a(1)})"
-        if op == "MINUS_FF":
-            return f"({a(0)} - {a(1)})"
-        if op == "OPP_F":
-            return f"(-{a(0)})"
         if op == "DOTPRODUCT":
             p, q = self.tmp(), self.tmp()
             return f"(({p} := {a(0)})[0] * ({q} := {a(1)})[0] + {p}[1] * {q}[1])"
-        if op == "UNIFORM":
-            return f"rt.uniform(me, {a(0)}, {a(1)})"
-        if op == "AMOUNT":
-            return f"_amount(rt, {a(0)})"
         if op == "EQUIPPED":
             if args[0].op == "self" and not args[0].args:
                 return "rt.equipped(me)"
             return f"_equipped(rt, {a(0)})"
-        if op == "HOLDER":
-            return f"_holder(rt, {a(0)})"
-        if op == "CLOSEST_T":
-            return f"_closest_t(rt, {a(0)}, {a(1)}, {a(2)})"
         if op == "CLOSEST":
             level = len(bs)
             inner = bs + (Type.OBJECT,)
@@ -850,42 +843,12 @@ class _Gen:
             if tmpl is not None:    # only objects of one template can pass
                 return f"_closest_pt(rt, {a(0)}, {tmpl}, lambda b{level}: {pred}, {a(2)})"
             return f"_closest_p(rt, {a(0)}, lambda b{level}: {pred}, {a(2)}, {pure})"
-        if op == "BEAMCAST":
-            return f"_beamcast(rt, me, {a(0)})"
-        if op == "CREATE":
-            return f"rt.create({a(0)})"
         if op == "MULT_FV":
             s, v = self.tmp(), self.tmp()
             return f"(({s} := {a(0)}) * ({v} := {a(1)})[0], {s} * {v}[1])"
         if op == "X2_V":
             v = self.tmp()
             return f"(2.0 * ({v} := {a(0)})[0], 2.0 * {v}[1])"
-        if op == "RANDOM_DIRECTION":
-            return "rt.random_direction(me)"
-        if op == "GET_TEMPLATE":
-            return f"rt.template_of({a(0)})"
-        if op == "ALL":
-            return "0"
-        if op == "ALL_VISIBLE":
-            return "1"
-        if op == "PUTON":
-            return f"_put_on(rt, {a(0)}, {a(1)})"
-        if op == "DAMAGE":
-            return f"_damage(rt, {a(0)}, {a(1)}, {a(2)})"
-        if op == "DESTROY":
-            return f"_destroy(rt, {a(0)})"
-        if op == "DROP":
-            return "rt.drop(me)"
-        if op == "THROW":
-            return f"_throw(rt, {a(0)}, {a(1)})"
-        if op == "REWARD":
-            return f"rt.reward({a(0)})"
-        if op == "POSITION_FF":
-            return f"_position(rt, {a(0)}, {a(1)}, {a(2)})"
-        if op == "POSITION_V":
-            return f"_position_v(rt, {a(0)}, {a(1)})"
-        if op == "PAR":
-            return f"rt.rewrite_tiles({a(0)}, {a(1)})"
         raise DslError(f"'{node.op}' ({op}) cannot be compiled")  # pragma: no cover
 
     def template_test(self, node: Node, bs: tuple, level: int):

@@ -45,7 +45,7 @@ from synth.enumerate import Store
 from synth.filter import CandidateFilter
 from synth.grammar import SearchGrammar, search_grammar
 from synth.matcher import Matcher, _tree
-from synth.search import Best, Search, SearchConfig, SearchResult, _finite
+from synth.search import Best, ResumeError, Search, SearchConfig, SearchResult, _finite
 from synth.protocol import GameFactory, SpecLike
 
 SUB = "SUB"
@@ -208,12 +208,17 @@ class SketchSearch(Search):
     """`Search` over the completions of a sketch (see the module doc)."""
 
     def __init__(self, spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=(),
-                 on_record=None, game_factory: GameFactory | None = None):
+                 on_record=None, game_factory: GameFactory | None = None,
+                 checkpoint=None, resume: dict | None = None):
         base = search_grammar(spec)
         sk = parse_sketch(sketch_text, spec, base)
         config = replace(config, baseline=False, heldout=False,
                          max_size=config.max_size or DEFAULT_MAX_SIZE)
-        super().__init__(spec, config, on_record, game_factory)
+        # what a resumed sketch search must share with the one it continues
+        # (set before Search.__init__, which checks a resume)
+        self._identity = {"sketch": to_text(sk.node),
+                          "sketch_antipatterns": sorted(to_text(n) for n in parse_antipatterns(antipatterns, base))}
+        super().__init__(spec, config, on_record, game_factory, checkpoint, resume)
         local = parse_antipatterns(antipatterns, base)
         # the rules see the game's grammar (an *action* with a free #0 is no
         # program); the store builds the hole's type
@@ -234,6 +239,16 @@ class SketchSearch(Search):
             if k is not None:
                 mask |= 1 << g.index[k]
         self.fixed_mask = mask
+
+    def state(self, final: bool = False) -> dict:
+        return {**super().state(final), **self._identity}
+
+    def _check_resume(self, state: dict):
+        super()._check_resume(state)
+        for k, v in self._identity.items():
+            if state.get(k) != v:
+                raise ResumeError(f"--resume: the {k.replace('_', ' ')} is {v!r} but the checkpoint's "
+                                  f"search had {state.get(k)!r}")
 
     def _emit(self, event: str, **extra):
         if event == "start":
@@ -264,6 +279,11 @@ class SketchSearch(Search):
                     ok = False
             t3 = clock()
             c["filter_s"] += t3 - t2
+            if ok and index < self.skip:       # settled before the resume
+                index += 1
+                c["enum_s"] += t2 - t + clock() - t3
+                t = clock()
+                continue
             if ok:
                 item = (index, to_text(program), st.length[i])
                 index += 1

@@ -39,6 +39,19 @@ def _norm(v):
     return (x / n, y / n)
 
 
+def _ray_unit(v):
+    """A ray's direction as a unit vector, or the answer for a degenerate one:
+    -1 for a (near) zero vector, NaN for a non-finite one."""
+    x, y = v
+    sq = x * x + y * y
+    if sq < 1e-6:
+        return -1.0
+    if math.isnan(sq) or math.isinf(sq):
+        return NAN
+    n = math.sqrt(sq)
+    return x / n, y / n
+
+
 def _min_nan(a, b):
     return NAN if (math.isnan(a) or math.isnan(b)) else min(a, b)
 
@@ -51,24 +64,16 @@ class Oracle:
 
     # ---- geometry ------------------------------------------------------------------
     def ray(self, v):
-        x, y = v
-        sq = x * x + y * y
-        if sq < 1e-6:
-            return -1.0
-        if math.isnan(sq) or math.isinf(sq):
-            return NAN
-        n = math.sqrt(sq)
-        return float(self.rt.sweep(self.me, x / n, y / n))
+        u = _ray_unit(v)
+        if isinstance(u, float):
+            return u
+        return float(self.rt.sweep(self.me, *u))
 
     def gap(self, v):
-        x, y = v
-        sq = x * x + y * y
-        if sq < 1e-6:
-            return -1.0
-        if math.isnan(sq) or math.isinf(sq):
-            return NAN
-        n = math.sqrt(sq)
-        ux, uy = x / n, y / n
+        u = _ray_unit(v)
+        if isinstance(u, float):
+            return u
+        ux, uy = u
         c, s = math.cos(GAP_DA), math.sin(GAP_DA)
         d = float(self.rt.sweep(self.me, ux, uy))
         dl = float(self.rt.sweep(self.me, ux * c + uy * s, -ux * s + uy * c))
@@ -78,14 +83,10 @@ class Oracle:
 
     def rundist(self, v, t):
         rt, me = self.rt, self.me
-        x, y = v
-        sq = x * x + y * y
-        if sq < 1e-6:
-            return -1.0
-        if math.isnan(sq) or math.isinf(sq):
-            return NAN
-        n = math.sqrt(sq)
-        ux, uy = x / n, y / n
+        u = _ray_unit(v)
+        if isinstance(u, float):
+            return u
+        ux, uy = u
         px, py = rt.pos(me)
         low = 1e6
         for o in rt.objects():

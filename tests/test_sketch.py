@@ -159,3 +159,35 @@ def test_cli_sketch_bad_input_is_one_line(capsys):
     assert err.startswith("error: ") and err.count("\n") == 1
     assert main(["sketch", GAME, ROOT, "--antipattern", "(nope"]) == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+class _CtrlC:
+    """on_record raising KeyboardInterrupt (a Ctrl-C) at the n-th new best."""
+
+    def __init__(self, n):
+        self.n, self.seen = n, 0
+
+    def __call__(self, rec):
+        if rec["event"] == "best":
+            self.seen += 1
+            if self.seen == self.n:
+                raise KeyboardInterrupt
+
+
+def _outcome(res):
+    return ([(r["size"], r["policy"], r["score"]) for r in res.by_size], res.tested)
+
+
+def test_an_interrupted_sketch_search_resumes_to_the_same_result(spec, tmp_path):
+    from synth.search import ResumeError, load_state
+    cfg = SearchConfig(max_size=5, seeds=2, workers=0)
+    whole = SketchSearch(spec, BINDER, cfg, (), None, game_from_source).run()
+    cp = tmp_path / "state.json"
+    first = SketchSearch(spec, BINDER, cfg, (), _CtrlC(2), game_from_source, checkpoint=cp).run()
+    assert first.stopped == "interrupted"
+    state = load_state(cp)
+    assert 0 < state["settled"] < whole.tested and state["sketch"]
+    res = SketchSearch(spec, BINDER, cfg, (), None, game_from_source, checkpoint=cp, resume=state).run()
+    assert _outcome(res) == _outcome(whole)
+    with pytest.raises(ResumeError, match="sketch"):
+        SketchSearch(spec, TWICE, cfg, (), None, game_from_source, checkpoint=cp, resume=load_state(cp))

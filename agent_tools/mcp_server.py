@@ -1,0 +1,107 @@
+"""`beyond-grid mcp`: the tool's six methods as an MCP server over stdio
+(the official SDK's FastMCP; docs/agent.md section 3).
+
+Each MCP tool is one of `agent_tools.tool.Tool`'s methods, with the same
+parameters and the same result (as JSON text, and as structured content).
+A bad request is an MCP tool error (`isError`) whose text is the JSON-RPC
+tool's one-line message. Anything the engine prints goes to stderr, never
+into the protocol.
+"""
+import json
+import os
+import sys
+
+from agent_tools.tool import RpcError, Tool, _clean
+
+METHODS = ("games", "describe", "check", "evaluate", "sketch", "render")
+DOCS = {
+    "games": "List the games: {games: [{name, summary}]}.",
+    "describe": "A game's description (beyond-grid describe GAME --json): arena, frames, seeds, templates, "
+                "sensors, functions, patterns.",
+    "check": "Check a policy (DSL program text, or original/reference/trivial): {ok, size, text}.",
+    "evaluate": "Score a policy on the game's evaluation seeds (seeds: a count, the first N, or a list): "
+                "{seeds, scores, min, mean, size, text, trace}.",
+    "sketch": "Sketch search: fill the sketch's HOLE (HOLE:type, HOLE or SUB; every occurrence gets the same "
+              "fragment) with every fragment up to max_size nodes (default 10) and return the best "
+              "completed policy per fragment size: {sketch, hole, binder, max_size, best, tested, stopped, "
+              "elapsed}.",
+    "render": "Draw one rollout to path (.gif, .png or .mp4): {file, seed, score, frames}.",
+}
+
+
+def call_tool(tool: Tool, method: str, params: dict):
+    """One method call as an MCP result: the JSON result, or an error with the
+    tool's one-line message."""
+    from mcp.types import CallToolResult, TextContent
+    params = {k: v for k, v in params.items() if v is not None}
+    try:
+        result = _clean(tool.call(method, params))
+    except RpcError as err:
+        return CallToolResult(content=[TextContent(type="text", text=err.message)], isError=True)
+    except Exception as err:   # never a traceback
+        line = " ".join(str(err).split())[:500]
+        return CallToolResult(content=[TextContent(type="text", text=f"internal error: {type(err).__name__}: "
+                                                                     f"{line}")], isError=True)
+    return CallToolResult(content=[TextContent(type="text", text=json.dumps(result))],
+                          structuredContent=result, isError=False)
+
+
+def build_server(tool: Tool | None = None):
+    """The FastMCP server with the six tools."""
+    from mcp.server.fastmcp import FastMCP
+    from mcp.types import CallToolResult
+    tool = Tool() if tool is None else tool
+    server = FastMCP("beyond-grid")
+
+    def games() -> CallToolResult:
+        return call_tool(tool, "games", {})
+
+    def describe(game: str) -> CallToolResult:
+        return call_tool(tool, "describe", {"game": game})
+
+    def check(game: str, policy: str) -> CallToolResult:
+        return call_tool(tool, "check", {"game": game, "policy": policy})
+
+    def evaluate(game: str, policy: str, seeds: int | list[int] | None = None) -> CallToolResult:
+        return call_tool(tool, "evaluate", {"game": game, "policy": policy, "seeds": seeds})
+
+    def sketch(game: str, sketch: str, max_size: int | None = None, antipatterns: list[str] | None = None,
+               seeds: int | None = None, minutes: float | None = None) -> CallToolResult:
+        return call_tool(tool, "sketch", {"game": game, "sketch": sketch, "max_size": max_size,
+                                          "antipatterns": antipatterns, "seeds": seeds, "minutes": minutes})
+
+    def render(game: str, policy: str, path: str, seed: int | None = None, every: int | None = None,
+               frame: int | None = None) -> CallToolResult:
+        return call_tool(tool, "render", {"game": game, "policy": policy, "path": path, "seed": seed,
+                                          "every": every, "frame": frame})
+
+    for fn in (games, describe, check, evaluate, sketch, render):
+        server.add_tool(fn, name=fn.__name__, description=DOCS[fn.__name__])
+    return server
+
+
+def serve() -> int:
+    """Serve MCP on the process's stdin/stdout until stdin ends. File
+    descriptor 1 is pointed at stderr while serving, so that only protocol
+    messages reach the real stdout."""
+    import anyio
+    from mcp.server.stdio import stdio_server
+    server = build_server()
+    sys.stdout.flush()
+    fd = os.dup(1)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    out = os.fdopen(fd, "w", encoding="utf-8", buffering=1)
+
+    async def run():
+        async with stdio_server(stdout=anyio.wrap_file(out)) as (read, write):
+            low = server._mcp_server
+            await low.run(read, write, low.create_initialization_options())
+    try:
+        anyio.run(run)
+    except KeyboardInterrupt:
+        return 130
+    return 0
+
+
+__all__ = ["METHODS", "build_server", "call_tool", "serve"]

@@ -1,0 +1,193 @@
+"""`beyond-grid agent` (agent_tools.runner) against a fake OpenAI-compatible
+server on 127.0.0.1 with a scripted, bounded conversation."""
+from __future__ import annotations
+
+import json
+import socket
+import subprocess
+import sys
+import threading
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+import pytest
+
+pytest.importorskip("openai")
+
+from agent_tools.prompts import system_prompt  # noqa: E402
+from agent_tools.runner import MODE_TOOLS  # noqa: E402
+from agent_tools.tool import Tool  # noqa: E402
+from beyond_grid_cli.main import main  # noqa: E402
+
+GAME = "ButtonCheese"
+POLICY = "(if (< constant (distance self cheese)) (goto button) (goto cheese))"
+ROOT = "(if (< constant (distance self cheese)) HOLE (goto cheese))"
+MAX_REQUESTS = 20
+
+
+def _call(name, args, i):
+    return {"id": f"call_{i}", "type": "function", "function": {"name": name, "arguments": json.dumps(args)}}
+
+
+def _reply(message, finish):
+    return {"id": "chatcmpl-fake", "object": "chat.completion", "created": 0, "model": "fake",
+            "choices": [{"index": 0, "finish_reason": finish, "message": {"role": "assistant", **message}}]}
+
+
+class FakeModel:
+    """Serves the scripted replies in order (then a final message); records
+    every request body. At most MAX_REQUESTS are answered."""
+
+    def __init__(self, script):
+        self.script = list(script)
+        self.requests: list[dict] = []
+        fake = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def log_message(self, *a):
+                pass
+
+            def do_POST(self):
+                body = json.loads(self.rfile.read(int(self.headers.get("Content-Length", 0))) or b"{}")
+                fake.requests.append({"path": self.path, "body": body,
+                                      "auth": self.headers.get("Authorization")})
+                n = len(fake.requests)
+                if n > MAX_REQUESTS:
+                    self.send_response(500)
+                    self.end_headers()
+                    return
+                step = fake.script[n - 1] if n <= len(fake.script) else {"content": "done"}
+                if "tool_calls" in step:
+                    out = _reply({"content": None, "tool_calls": [_call(nm, a, f"{n}_{k}") for k, (nm, a)
+                                                                  in enumerate(step["tool_calls"])]},
+                                 "tool_calls")
+                else:
+                    out = _reply({"content": step["content"]}, "stop")
+                data = json.dumps(out).encode()
+                self.send_response(200)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
+
+        self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/v1"
+        self.thread = threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.httpd.shutdown()
+        self.httpd.server_close()
+        self.thread.join(timeout=10)
+
+
+def _run(tmp_path, script, mode="coding", extra=()):
+    out = tmp_path / "agent"
+    with FakeModel(script) as fake:
+        rc = main(["agent", GAME, "--mode", mode, "--model", "fake-model", "--base-url", fake.url,
+                   "--api-key", "dummy", "--seeds", "2", "--out", str(out), "--max-turns", "6", "--quiet",
+                   *extra])
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    summary = json.loads((out / "summary.json").read_text())
+    return rc, fake, out, log, summary
+
+
+def test_coding_agent_runs_calls_logs_and_keeps_the_best(tmp_path, capsys):
+    script = [{"tool_calls": [("check", {"policy": POLICY})]},
+              {"tool_calls": [("evaluate", {"policy": POLICY})]},
+              {"content": f"My best policy is {POLICY}"}]
+    rc, fake, out, log, summary = _run(tmp_path, script)
+    assert rc == 0
+    assert len(fake.requests) == 3
+    first = fake.requests[0]["body"]
+    assert first["model"] == "fake-model" and fake.requests[0]["auth"] == "Bearer dummy"
+    assert [t["function"]["name"] for t in first["tools"]] == list(MODE_TOOLS["coding"])
+    assert first["messages"][0]["role"] == "system" and "MINIMUM" in first["messages"][0]["content"]
+    # the tool results went back to the model, as the tool's results
+    tool = Tool()
+    seeds = list(tool.game(GAME).spec.eval_seeds[:2])
+    want_check = tool.call("check", {"game": GAME, "policy": POLICY})
+    want_eval = json.loads(json.dumps(tool.call("evaluate", {"game": GAME, "policy": POLICY, "seeds": seeds})))
+    msgs = fake.requests[2]["body"]["messages"]
+    tool_msgs = [m for m in msgs if m["role"] == "tool"]
+    assert [m["tool_call_id"] for m in tool_msgs] == ["call_1_0", "call_2_0"]
+    assert json.loads(tool_msgs[0]["content"]) == want_check
+    assert json.loads(tool_msgs[1]["content"]) == want_eval
+    # the log: start, replies, both calls, end
+    calls = [r for r in log if r["kind"] == "call"]
+    assert [c["method"] for c in calls] == ["check", "evaluate"]
+    assert all(c["ok"] and "t" in c and "time" in c for c in calls)
+    assert calls[0]["args"] == {"policy": POLICY} and calls[1]["result"]["min"] == want_eval["min"]
+    assert [c["tests"] for c in calls] == [0, 1]
+    assert log[0]["kind"] == "start" and log[-1]["kind"] == "end"
+    # best and summary
+    assert (out / "best.dsl").read_text().strip() == want_eval["text"]
+    assert summary["best"] == want_eval["text"] and summary["score"] == want_eval["min"]
+    assert summary["tool_calls"] == 2 and summary["tests"] == 1 and summary["turns"] == 3
+    assert summary["stopped"] == "model stopped" and summary["seeds"] == seeds
+    assert "best (size" in capsys.readouterr().out
+
+
+def test_sketch_mode_counts_candidates_and_refuses_what_is_not_offered(tmp_path):
+    script = [{"tool_calls": [("sketch", {"sketch": ROOT, "max_size": 3}), ("render", {"policy": POLICY}),
+                              ("evaluate", {"policy": "(go goal"})]},
+              {"tool_calls": [("describe", {})]},
+              {"content": "done"}]
+    rc, fake, out, log, summary = _run(tmp_path, script, mode="sketch")
+    assert rc == 0 and len(fake.requests) == 3
+    names = [t["function"]["name"] for t in fake.requests[0]["body"]["tools"]]
+    assert names == list(MODE_TOOLS["sketch"])
+    calls = [r for r in log if r["kind"] == "call"]
+    assert [c["method"] for c in calls] == ["sketch", "render", "evaluate", "describe"]
+    assert [c["ok"] for c in calls] == [True, False, False, True]
+    assert "unknown tool 'render'" in calls[1]["error"] and "policy:" in calls[2]["error"]
+    tested = calls[0]["result"]["tested"]
+    assert tested > 0 and summary["tests"] == tested and summary["tool_calls"] == 4
+    assert summary["found_via"] == "sketch" and summary["best"] == (out / "best.dsl").read_text().strip()
+    tool_msgs = [m for m in fake.requests[1]["body"]["messages"] if m["role"] == "tool"]
+    assert "error" in json.loads(tool_msgs[1]["content"]) and "error" in json.loads(tool_msgs[2]["content"])
+
+
+def test_max_turns_bounds_the_loop(tmp_path):
+    script = [{"tool_calls": [("check", {"policy": POLICY})]}] * 10
+    rc, fake, out, log, summary = _run(tmp_path, script, extra=("--max-turns", "2"))
+    assert rc == 0 and len(fake.requests) == 2
+    assert summary["stopped"] == "max turns" and summary["turns"] == 2 and summary["best"] is None
+    assert not (out / "best.dsl").exists()
+
+
+def test_unreachable_endpoint_fails_fast_with_one_line(tmp_path):
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    url = f"http://127.0.0.1:{port}/v1"
+    p = subprocess.run([sys.executable, "-m", "beyond_grid_cli", "agent", GAME, "--mode", "coding",
+                        "--model", "m", "--base-url", url, "--out", str(tmp_path / "a")],
+                       capture_output=True, text=True, timeout=120,
+                       env={**__import__("os").environ, "OPENAI_API_KEY": "dummy"})
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: no model endpoint at {url} ("), p.stderr
+    assert p.stdout == ""
+
+
+def test_prompt_has_the_game_grammar_objective_and_budget():
+    from beyond_grid.registry import load_game_spec
+    spec = load_game_spec(GAME)
+    seeds = list(spec.eval_seeds)
+    p = system_prompt(spec, "sketch", seeds, 20, 200)
+    assert "# ButtonCheese" in p and "(raydist vector)" in p and "(maxDirection float)" in p
+    assert "`cheese`: object" in p and "MINIMUM" in p and "20 minutes" in p and "sketch(" in p
+    c = system_prompt(spec, "coding", seeds, 20, 200)
+    assert "sketch(" not in c and "evaluate(policy)" in c
+
+
+def test_the_time_budget_ends_the_run(tmp_path):
+    script = [{"tool_calls": [("check", {"policy": POLICY})]}] * 3
+    rc, fake, out, log, summary = _run(tmp_path, script, extra=("--minutes", "0.0001"))
+    assert rc == 0 and summary["stopped"] == "time" and summary["tests"] == 0
+    assert len(fake.requests) <= 1      # a call made after the budget is refused, not run
+    assert all(not r["ok"] and "is up" in r["error"] for r in log if r["kind"] == "call")
