@@ -190,9 +190,14 @@ class Tool:
         parent = os.path.dirname(os.path.abspath(path))
         if not os.path.isdir(parent):
             raise _params_error(f"render: {path}: no directory {parent}")
+        every = p.get("every", int, required=False, default=3)
+        frame = p.get("frame", int, required=False)
+        if every < 1:
+            raise _params_error(f"render: every must be at least 1, got {every}")
+        if frame is not None and frame < 1:
+            raise _params_error(f"render: frame must be at least 1, got {frame}")
         try:
-            info = record(game, pol, seed, path, every=p.get("every", int, required=False, default=3),
-                          frame=p.get("frame", int, required=False))
+            info = record(game, pol, seed, path, every=every, frame=frame)
         except OSError as exc:
             raise _params_error(f"render: {path}: cannot write: {exc.strerror or exc}") from None
         return info

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from beyond_grid.specio import SpecError
@@ -56,7 +57,7 @@ def _policy_text(game, arg: str) -> tuple[str, str]:
 
 
 def _seed_list(game, n: int | None, seeds: str | None) -> list[int]:
-    if seeds:
+    if seeds is not None:
         try:
             out = [int(s) for s in seeds.split(",") if s.strip()]
         except ValueError:
@@ -69,6 +70,9 @@ def _seed_list(game, n: int | None, seeds: str | None) -> list[int]:
         return all_seeds
     if n < 1:
         raise CliError(f"--seeds must be at least 1, got {n}")
+    if n > len(all_seeds):
+        raise CliError(f"--seeds {n}: {game.spec.name} has {len(all_seeds)} evaluation seeds "
+                       "(--seed-list names any others)")
     return all_seeds[:n]
 
 
@@ -169,6 +173,8 @@ def cmd_render(args) -> int:
         raise CliError(f"-o {exc}") from None
     if args.every < 1:
         raise CliError(f"--every must be at least 1, got {args.every}")
+    if args.frame is not None and args.frame < 1:
+        raise CliError(f"--frame must be at least 1, got {args.frame}")
     _check_writable(out)
     progress = _Progress(f"render {game.spec.name}", game.spec.frames, sys.stderr.isatty())
     try:
@@ -191,6 +197,8 @@ def _search_config(args):
     if unknown:
         raise CliError(f"--no-antipattern: unknown antipattern '{unknown[0]}' "
                        f"(beyond-grid search GAME --list-antipatterns lists them)")
+    if args.min_size is not None and args.max_size is not None and args.min_size > args.max_size:
+        raise CliError(f"--min-size {args.min_size} is above --max-size {args.max_size}: nothing to search")
     if args.address is not None and args.backend != "ray":
         raise CliError("--address needs --backend ray")
     if args.snapshot_every <= 0:
@@ -284,9 +292,9 @@ def cmd_search(args) -> int:
     files = recorder.finish(result, draw, picture=not args.no_pictures)
     b = result.best
     c = result.counters
-    rpt = c["rollouts"] / c["tested"] if c["tested"] else float("nan")
+    rpt = f"{c['rollouts'] / c['tested']:.2f}" if c["tested"] else "-"
     print(f"{game.spec.name}: stopped ({result.stopped}) after {result.elapsed:.1f}s; "
-          f"tested {c['tested']} candidates, {c['rollouts']} rollouts ({rpt:.2f} per test)")
+          f"tested {c['tested']} candidates, {c['rollouts']} rollouts ({rpt} per test)")
     if b is None:
         print("no candidate was scored")
     else:
@@ -515,6 +523,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (`... | head`): stop quietly, as Unix tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     return EXIT_USAGE
 
 

@@ -101,6 +101,10 @@ def test_render(tool, tmp_path):
     assert error(tool, "render", {"game": GAME, "policy": POLICY, "seed": 3, "path": str(tmp_path / "r.txt")})
     assert "no directory" in error(tool, "render", {"game": GAME, "policy": POLICY,
                                                     "path": str(tmp_path / "no" / "r.png")})
+    assert "every must be at least 1" in error(tool, "render", {"game": GAME, "policy": POLICY,
+                                                                "path": str(path), "every": 0})
+    assert "frame must be at least 1" in error(tool, "render", {"game": GAME, "policy": POLICY,
+                                                                "path": str(path), "frame": 0})
 
 
 def test_error_codes(tool):

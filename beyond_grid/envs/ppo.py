@@ -279,10 +279,16 @@ def main(argv=None) -> int:
         import torch
         from sb3_contrib import MaskablePPO  # noqa: F401
     except ImportError as exc:
-        print(f"ppo needs the rl extra (pip install 'beyond-grid[rl]'): {exc}", file=sys.stderr)
+        print(f"error: ppo needs the rl extra (pip install 'beyond-grid[rl]'): {exc}", file=sys.stderr)
         return 2
     if args.tune and args.load:
-        print("--tune trains fresh models: it cannot start from --load", file=sys.stderr)
+        print("error: --tune trains fresh models: it cannot start from --load", file=sys.stderr)
+        return 2
+    if args.frames < 1:
+        print(f"error: --frames must be at least 1, got {args.frames:g}", file=sys.stderr)
+        return 2
+    if args.envs < 1:
+        print(f"error: --envs must be at least 1, got {args.envs}", file=sys.stderr)
         return 2
     torch.set_num_threads(1)
     from beyond_grid.envs.core import get_game
@@ -290,10 +296,14 @@ def main(argv=None) -> int:
     try:
         args.game = get_game(args.game).spec.name
     except UnknownGame as exc:
-        print(exc, file=sys.stderr)
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"error: --out {out}: cannot write: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     hp = dict(DEFAULTS)
     for k, v in (("learning_rate", args.lr), ("n_steps", args.n_steps), ("ent_coef", args.ent_coef)):
         if v is not None:
