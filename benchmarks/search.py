@@ -1,32 +1,35 @@
-"""Search throughput: policy tests per core-second, rollouts per test, the
-share of time spent enumerating, and the speed-up of 2 workers over 1, per
-game, all from one run.
+"""Search throughput with and without the behavioural memo, per game, in one run.
 
-    python benchmarks/search.py [GAME ...] [--seconds 90] [--workers 2] [--candidates 30]
+    python benchmarks/search.py [GAME ...|all] [--seconds 120] [--workers 2] [--candidates 60]
+                                [--speedup]
 
-1. A search of `--seconds` with `--workers` forked workers: tests per
+Per game:
+
+1. Two searches of `--seconds` on `--workers` forked workers, one with the
+   memo (the default, beyond_grid.memo) and one with `--no-memo`: tests per
    core-second (tests / (workers x wall seconds)), tests per CPU-second
    (the workers' own CPU time, which other load on a shared machine cannot
-   inflate), rollouts per test, frames
-   simulated, where the workers' time went (rollouts, compiling, idle) and the
-   master's enumeration time (enumeration + antipatterns + static filter)
-   against all the search's compute.
-2. The first `--candidates` candidates searched to the end with 1 worker and
-   with 2: the same programs, so the ratio of wall times is the speed-up
-   (and both must find the same best). On a machine shared with other
-   work the wall-clock ratio says more about the other load than about the
-   search, so the speed-up is also estimated as if each worker had a core:
-   from the workers' CPU time and their idle time waiting for work.
+   inflate), rollouts per test, frames simulated per test, recorded calls
+   checked per test, the memo's hit rate (rollouts that simulated no frame),
+   and the ratio memo / no-memo of tests per core-second.
+2. The same first `--candidates` candidates scored both ways (a fixed
+   amount of work): the wall-time ratio, and whether both give the same best,
+   per-seed scores and test count (they must: the memo changes no score).
+3. With `--speedup`: those candidates on 1 worker and on 2 (the pool's
+   scaling), estimated as if each worker had a core.
 
 The anchor is the paper's laptop: about 1.99e6 policy tests per game in 20
-minutes on 12 cores, some 138 tests per core-second; its enumeration took
-0.8% of the agentic-sketching time (against 8.2% for testing), and search
-averaged 1.07 rollouts per test.
+minutes on 12 cores, some 138 tests per core-second; search averaged 1.07
+rollouts per test. The goal set for the memo: the median over the 14 games
+of tests per core-second at least 138 in two-minute searches on two
+workers, and at least 10x over --no-memo where behaviours repeat.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -34,111 +37,119 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from beyond_grid.factory import game_from_source  # noqa: E402
-from beyond_grid.registry import load_game_spec  # noqa: E402
+from beyond_grid.registry import game_names, load_game_spec  # noqa: E402
 from synth.search import SearchConfig, search  # noqa: E402
 
 PAPER_TESTS_PER_CORE_S = 1.99e6 / (20 * 60 * 12)
 PAPER_ROLLOUTS_PER_TEST = 1.07
-PAPER_ENUM_SHARE = 0.8 / (0.8 + 8.2)     # enumeration against enumeration + testing
+MEMO_MB = 2048.0
 
 
-def budget_run(spec, seconds: float, workers: int) -> dict:
-    name = spec.name
+def budget_run(spec, seconds: float, workers: int, memo_mb: float) -> dict:
     t0 = time.perf_counter()
-    res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False,
+    res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False, memo_mb=memo_mb,
                                     snapshot_every=1e9), game_factory=game_from_source)
     wall = time.perf_counter() - t0
     c = res.counters
-    busy = c["sim_s"] + c["compile_s"]
-    core_s = workers * res.elapsed
-    enum = c["enum_s"] + c["filter_s"]
+    tested = max(1, c["tested"])
+    core_s = max(1, workers) * res.elapsed
     return {
-        "game": name, "wall": wall, "elapsed": res.elapsed, "tested": c["tested"],
-        "tests_per_core_s": c["tested"] / core_s, "rollouts": c["rollouts"],
-        "tests_per_cpu_s": c["tested"] / max(1e-9, c["cpu_s"] + enum),
-        "load": os.getloadavg()[0],
-        "rollouts_per_test": c["rollouts"] / max(1, c["tested"]), "frames": c["frames"],
-        "frames_per_core_s": c["frames"] / max(1e-9, c["sim_s"]),
+        "wall": wall, "elapsed": res.elapsed, "tested": c["tested"], "size": res.size,
+        "tests_per_core_s": c["tested"] / core_s,
+        "tests_per_cpu_s": c["tested"] / max(1e-9, c["cpu_s"]),
+        "rollouts_per_test": c["rollouts"] / tested,
+        "frames_per_test": c["frames"] / tested,
+        "simulated_per_test": c["frames_simulated"] / tested,
+        "checked_per_test": c["calls_checked"] / tested,
+        "hit_rate": c["memo_hits"] / max(1, c["rollouts"]),
         "rollout_ms": 1000 * c["sim_s"] / max(1, c["rollouts"]),
-        "sim_share": c["sim_s"] / core_s, "compile_share": c["compile_s"] / core_s,
-        "idle_share": max(0.0, 1 - busy / core_s),
-        "enum_s": enum, "enum_share": enum / (enum + busy), "wasted": c["wasted"],
-        "size": res.size, "best": res.best.score if res.best else None,
-        "program": res.best.program if res.best else None,
+        "best": None if res.best is None else res.best.score,
+        "program": None if res.best is None else res.best.program,
+        "load": os.getloadavg()[0],
     }
+
+
+def same_work(spec, candidates: int, workers: int) -> dict:
+    """The first `candidates` candidates, with and without the memo."""
+    out = {}
+    for memo_mb in (MEMO_MB, 0.0):
+        t0 = time.perf_counter()
+        res = search(spec, SearchConfig(max_candidates=candidates, workers=workers, heldout=False,
+                                        memo_mb=memo_mb, snapshot_every=1e9), game_factory=game_from_source)
+        out[memo_mb] = (time.perf_counter() - t0, res)
+    (tm, rm), (tp, rp) = out[MEMO_MB], out[0.0]
+    same = (rm.best is None and rp.best is None) or (
+        rm.best is not None and rp.best is not None and rm.best.program == rp.best.program
+        and rm.best.scores == rp.best.scores and rm.counters["tested"] == rp.counters["tested"]
+        and rm.counters["rollouts"] == rp.counters["rollouts"])
+    return {"t_memo": tm, "t_plain": tp, "ratio": tp / tm, "same": same, "n": rp.counters["tested"],
+            "sim_share": rm.counters["frames_simulated"] / max(1, rp.counters["frames_simulated"])}
 
 
 def speedup(spec, candidates: int) -> dict:
     out = {}
-    loads = []
     for w in (1, 2):
-        loads.append(os.getloadavg()[0])
-        t0 = time.perf_counter()
         res = search(spec, SearchConfig(max_candidates=candidates, workers=w, heldout=False,
                                         snapshot_every=1e9), game_factory=game_from_source)
-        out[w] = (time.perf_counter() - t0, res)
-    (t1, r1), (t2, r2) = out[1], out[2]
-    same = (r1.best.program, r1.best.score) == (r2.best.program, r2.best.score)
-    cpu1 = r1.counters["cpu_s"] / max(1, r1.counters["rollouts"])
-    cpu2 = r2.counters["cpu_s"] / max(1, r2.counters["rollouts"])
-    # what each run would take with a core to each worker: every worker is
-    # then computing (its CPU time) or waiting for work (its idle time)
-    d1 = r1.counters["cpu_s"] + r1.counters["wait_s"]
-    d2 = (r2.counters["cpu_s"] + r2.counters["wait_s"]) / 2
-    return {"t1": t1, "t2": t2, "speedup": t1 / t2, "same": same, "sp_rollouts": r1.counters["rollouts"],
-            "sp_loads": loads, "cpu_per_rollout": (cpu1, cpu2), "dedicated_speedup": d1 / d2,
-            "sp_tested": r1.counters["tested"]}
+        out[w] = res
+    d1 = out[1].counters["cpu_s"] + out[1].counters["wait_s"]
+    d2 = (out[2].counters["cpu_s"] + out[2].counters["wait_s"]) / 2
+    return {"dedicated_speedup": d1 / max(1e-9, d2)}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("games", nargs="*", default=["Chase", "Pathfinding", "ButtonCheese"])
-    ap.add_argument("--seconds", type=float, default=90.0, help="search budget per game (default 90)")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                    help="workers for the budget run (default: one per core)")
-    ap.add_argument("--candidates", type=int, default=30,
-                    help="candidates in the 1-vs-2-worker comparison (default 30)")
+    ap.add_argument("games", nargs="*", default=["all"], help="game names, or all (default)")
+    ap.add_argument("--seconds", type=float, default=120.0, help="search budget per game and mode (default 120)")
+    ap.add_argument("--workers", type=int, default=2, help="workers (default 2)")
+    ap.add_argument("--candidates", type=int, default=60,
+                    help="candidates in the fixed-work comparison (default 60; 0 skips it)")
+    ap.add_argument("--speedup", action="store_true", help="also compare 1 and 2 workers")
+    ap.add_argument("--json", default=None, help="write the rows to this file")
     args = ap.parse_args(argv)
-    print(f"search benchmark: {args.seconds:g} s per game on {args.workers} worker(s); "
+    games = game_names() if args.games == ["all"] else args.games
+    print(f"search benchmark: {args.seconds:g} s per game and mode on {args.workers} worker(s); "
           f"{os.cpu_count()} cores here", flush=True)
     rows = []
-    for name in args.games:
+    for name in games:
         spec = load_game_spec(name)
-        r = budget_run(spec, args.seconds, args.workers)
-        s = speedup(spec, args.candidates)
-        r.update(s)
-        rows.append(r)
-        print(f"\n{name}: {r['tested']} tests in {r['elapsed']:.1f} s, reached size {r['size']}, "
-              f"best {'-' if r['best'] is None else format(r['best'], 'g')}: {r['program']}")
-        print(f"  tests per core-second  {r['tests_per_core_s']:8.3f}   "
-              f"(paper {PAPER_TESTS_PER_CORE_S:.0f}: "
-              f"ours / paper = {r['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.4f})")
-        print(f"  tests per CPU-second   {r['tests_per_cpu_s']:8.3f}   (the workers' own CPU time: "
-              f"what other load on the machine cannot inflate; 1-min load average {r['load']:.1f})")
-        print(f"  rollouts per test      {r['rollouts_per_test']:8.3f}   "
-              f"(paper {PAPER_ROLLOUTS_PER_TEST}; ratio {r['rollouts_per_test'] / PAPER_ROLLOUTS_PER_TEST:.2f}); "
-              f"{r['wasted']} rollouts wasted on candidates cut meanwhile")
-        print(f"  rollout                {r['rollout_ms']:8.1f} ms   ({r['frames_per_core_s']:.0f} frames per "
-              f"core-second; {r['frames']} frames)")
-        print(f"  worker time            rollouts {100 * r['sim_share']:.1f}%  compiling "
-              f"{100 * r['compile_share']:.3f}%  idle {100 * r['idle_share']:.1f}%")
-        print(f"  enumeration share      {100 * r['enum_share']:8.3f}%  ({r['enum_s']:.3f} s; "
-              f"paper {100 * PAPER_ENUM_SHARE:.1f}% of enumeration + testing, 0.8% of all its time)")
-        print(f"  2 workers vs 1         {r['dedicated_speedup']:8.2f}x   estimated with a core per worker "
-              f"(CPU + idle time of the workers); measured wall-clock {r['speedup']:.2f}x")
-        print(f"                                   ({r['sp_tested']} candidates, {r['sp_rollouts']} rollouts: "
-              f"{r['t1']:.1f} s vs {r['t2']:.1f} s; same best: {'yes' if r['same'] else 'NO'}; "
-              f"CPU per rollout {1000 * r['cpu_per_rollout'][0]:.0f} vs {1000 * r['cpu_per_rollout'][1]:.0f} ms; "
-              f"load before each {r['sp_loads'][0]:.1f}, {r['sp_loads'][1]:.1f})", flush=True)
-    print("\nsummary")
-    print(f"{'game':14s} {'tests/core-s':>12s} {'tests/CPU-s':>11s} {'vs paper':>9s} {'rollouts/test':>13s} "
-          f"{'ms/rollout':>10s} {'enum %':>8s} {'2w/1w':>6s} {'wall':>5s}")
+        m = budget_run(spec, args.seconds, args.workers, MEMO_MB)
+        p = budget_run(spec, args.seconds, args.workers, 0.0)
+        row = {"game": spec.name, "memo": m, "plain": p,
+               "ratio": m["tests_per_core_s"] / max(1e-9, p["tests_per_core_s"])}
+        if args.candidates:
+            row["work"] = same_work(spec, args.candidates, args.workers)
+        if args.speedup:
+            row.update(speedup(spec, args.candidates or 30))
+        rows.append(row)
+        print(f"\n{spec.name}: memo {m['tested']} tests (size {m['size']}, best {m['best']}), "
+              f"no memo {p['tested']} tests (size {p['size']}, best {p['best']})")
+        for label, r in (("memo", m), ("no memo", p)):
+            print(f"  {label:8s} tests/core-s {r['tests_per_core_s']:8.2f}  tests/CPU-s {r['tests_per_cpu_s']:8.2f}  "
+                  f"rollouts/test {r['rollouts_per_test']:5.2f}  frames/test {r['frames_per_test']:8.0f}  "
+                  f"simulated/test {r['simulated_per_test']:8.0f}  checked/test {r['checked_per_test']:8.0f}  "
+                  f"hit rate {r['hit_rate']:5.2f}  load {r['load']:.1f}")
+        print(f"  ratio memo / no memo (tests per core-second): {row['ratio']:.2f}x; "
+              f"paper's laptop {PAPER_TESTS_PER_CORE_S:.0f}/core-s: ours {m['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.3f} of it")
+        if "work" in row:
+            w = row["work"]
+            print(f"  same {w['n']} candidates: {w['t_plain']:.1f} s without, {w['t_memo']:.1f} s with the memo "
+                  f"({w['ratio']:.2f}x; {100 * w['sim_share']:.0f}% of the frames simulated); "
+                  f"same results: {'yes' if w['same'] else 'NO'}", flush=True)
+    print("\nsummary (tests per core-second)")
+    print(f"{'game':16s} {'memo':>8s} {'no memo':>8s} {'ratio':>6s} {'hit rate':>8s} {'sim/test':>9s} "
+          f"{'same-work':>9s} {'same':>5s}")
     for r in rows:
-        print(f"{r['game']:14s} {r['tests_per_core_s']:12.3f} {r['tests_per_cpu_s']:11.3f} "
-              f"{r['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:9.4f} "
-              f"{r['rollouts_per_test']:13.3f} {r['rollout_ms']:10.1f} {100 * r['enum_share']:8.3f} "
-              f"{r['dedicated_speedup']:6.2f} {r['speedup']:5.2f}")
-    return 0 if all(r["same"] for r in rows) else 1
+        w = r.get("work", {})
+        print(f"{r['game']:16s} {r['memo']['tests_per_core_s']:8.2f} {r['plain']['tests_per_core_s']:8.2f} "
+              f"{r['ratio']:6.2f} {r['memo']['hit_rate']:8.2f} {r['memo']['simulated_per_test']:9.0f} "
+              f"{w.get('ratio', float('nan')):9.2f} {('yes' if w.get('same') else 'NO') if w else '-':>5s}")
+    med = statistics.median(r["memo"]["tests_per_core_s"] for r in rows)
+    print(f"median tests per core-second with the memo: {med:.2f} (goal {PAPER_TESTS_PER_CORE_S:.0f}); "
+          f"median ratio {statistics.median(r['ratio'] for r in rows):.2f}x (goal 10x where behaviours repeat)")
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+    return 0 if all(r.get("work", {}).get("same", True) for r in rows) else 1
 
 
 if __name__ == "__main__":

@@ -847,6 +847,9 @@ class Sim:
                                 "move": {1: "forward", 0: "turn", -1: "back"}[bnf]
                                 if (bnf or ax or ay) else "none",
                                 "use": bool(use)}
+            probed = getattr(fn, "record", None)    # a dsl.branches.Probe: its ifs and reads
+            if probed is not None:
+                self._actions[o].update(probed())
         if ax != 0.0 or ay != 0.0:
             hx, hy = mv.turn_toward(self.HX[o], self.HY[o], ax, ay, T.turn, T.cos_t, T.sin_t)
             self.HX[o] = hx
@@ -885,6 +888,8 @@ class Sim:
         storage = self.storage
         player = g.player_index
         policy = self.policy
+        if tracing and policy is not None:
+            policy = self._probe(policy)
         i = 0
         while i < s.n:
             if ALIVE[i]:
@@ -924,6 +929,23 @@ class Sim:
             self._events = None
             self._actions = None
         return reward
+
+    def _probe(self, fn):
+        """While tracing: the policy compiled with its `if`s and reads recorded
+        (dsl.branches; the same actions), when it is a DSL program."""
+        got = self.__dict__.get("_probed")
+        if got is None or got[0] is not fn:
+            probe = fn
+            node = getattr(fn, "node", None)
+            if node is not None and getattr(self.game.spec, "player", None):
+                from dsl.branches import probe_for
+                from dsl.errors import DslError
+                try:
+                    probe = probe_for(node, self.game.spec.player_template.env(effects=False))
+                except DslError:
+                    probe = fn
+            got = self._probed = (fn, probe)
+        return got[1]
 
     def _snapshot(self) -> list:
         T = self.T
@@ -1360,3 +1382,8 @@ class Game:
         for w in self._worlds.values():
             w.close()
         self._worlds.clear()
+
+    def memo(self, max_mb: float = 2048.0, frames: int | None = None):
+        """A behavioural memo over this game's rollouts (beyond_grid.memo)."""
+        from beyond_grid.memo import TrajectoryMemo
+        return TrajectoryMemo(self, max_mb, frames)

@@ -4,7 +4,10 @@ stops a rollout early. A candidate's score is the minimum over the seeds.
 
 The `Evaluator` runs inside a worker: it builds its own game from the spec
 text on first use (after any fork, so each process opens its own physics
-client) and keeps a few compiled programs.
+client) and keeps a few compiled programs. With `memo_mb > 0` and a game
+that offers one (`game.memo(max_mb)`, the engine's beyond_grid.memo), a
+rollout goes through the worker's behavioural memo: the same score, bit for
+bit, often without simulating a frame.
 
 `SeedStats` is the original's seed ordering: every rollout's score updates
 its seed's running mean (in float32, as the original's floats); a candidate
@@ -39,6 +42,9 @@ class RolloutResult:
     seed: int
     score: float
     frames: int = 0
+    simulated: int = -1   # frames actually simulated (-1: a plain rollout, all of `frames`)
+    checked: int = 0      # recorded policy calls the memo compared it with
+    hit: bool = False     # the memo gave its score without simulating a frame
     compile_s: float = 0.0
     sim_s: float = 0.0
     cpu_s: float = 0.0    # this process's CPU time for it
@@ -51,7 +57,8 @@ class Evaluator:
     (`synth.protocol.GameFactory`; the engine's is
     `beyond_grid.factory.game_from_source`)."""
 
-    def __init__(self, spec_source: str, spec_file: str, game_factory: GameFactory | None):
+    def __init__(self, spec_source: str, spec_file: str, game_factory: GameFactory | None,
+                 memo_mb: float = 0.0):
         if game_factory is None:
             raise ValueError("an evaluator needs a game factory (synth imports no engine)")
         self.spec_source = spec_source
@@ -59,6 +66,8 @@ class Evaluator:
         self.factory = game_factory
         self._game = None
         self._compiled: OrderedDict = OrderedDict()
+        self.memo_mb = float(memo_mb)
+        self._memo = None
         self._idle_since = time.perf_counter()
 
     @property
@@ -92,9 +101,22 @@ class Evaluator:
             t1 = time.perf_counter()
             out.compile_s = t1 - t0
             try:
-                ep = game.episode(task.seed, policy)
-                out.score = float(ep.run())
-                out.frames = int(ep.frame)
+                got = None
+                if self.memo_mb > 0.0:
+                    if self._memo is None and hasattr(game, "memo"):
+                        self._memo = game.memo(self.memo_mb)
+                    if self._memo is not None:
+                        got = self._memo.run(task.seed, policy)
+                if got is not None:
+                    out.score = float(got.score)
+                    out.frames = int(got.frames)
+                    out.simulated = int(got.simulated)
+                    out.checked = int(got.checked)
+                    out.hit = bool(got.hit)
+                else:
+                    ep = game.episode(task.seed, policy)
+                    out.score = float(ep.run())
+                    out.frames = int(ep.frame)
             except Exception as exc:  # an engine failure on one candidate must not end the search
                 out.error = f"rollout: {type(exc).__name__}: {exc}"
                 out.score = -math.inf
@@ -105,6 +127,7 @@ class Evaluator:
             self._idle_since = time.perf_counter()
 
     def close(self):
+        self._memo = None
         if self._game is not None:
             close = getattr(self._game, "close", None)
             if close is not None:

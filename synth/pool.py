@@ -32,9 +32,9 @@ class PoolError(RuntimeError):
 
 
 class SerialPool:
-    def __init__(self, spec_source: str, spec_file: str, game_factory=None):
+    def __init__(self, spec_source: str, spec_file: str, game_factory=None, memo_mb: float = 0.0):
         self.workers = 1
-        self.evaluator = Evaluator(spec_source, spec_file, game_factory)
+        self.evaluator = Evaluator(spec_source, spec_file, game_factory, memo_mb)
         self._tasks: deque[Rollout] = deque()
 
     def submit(self, task: Rollout):
@@ -56,11 +56,11 @@ class SerialPool:
         self.evaluator.close()
 
 
-def _fork_worker(spec_source, spec_file, game_factory, conn):
+def _fork_worker(spec_source, spec_file, game_factory, memo_mb, conn):
     # Ctrl-C is the parent's to handle: it ends the search and then the workers
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent = os.getppid()
-    ev = Evaluator(spec_source, spec_file, game_factory)
+    ev = Evaluator(spec_source, spec_file, game_factory, memo_mb)
     try:
         while True:
             if not conn.poll(1.0):
@@ -99,12 +99,13 @@ class ForkPool:
     (`notes()` says so); a rollout that kills MAX_TRIES workers comes back as
     an error."""
 
-    def __init__(self, spec_source: str, spec_file: str, workers: int, game_factory=None):
+    def __init__(self, spec_source: str, spec_file: str, workers: int, game_factory=None,
+                 memo_mb: float = 0.0):
         if workers < 1:
             raise ValueError("a fork pool needs at least one worker")
         self._ctx = mp.get_context("fork")
         self.workers = workers
-        self._args = (spec_source, spec_file, game_factory)
+        self._args = (spec_source, spec_file, game_factory, memo_mb)
         self._backlog: deque[Rollout] = deque()
         self._ready: deque[RolloutResult] = deque()
         self._tries: dict[tuple[int, int], int] = {}
@@ -231,8 +232,8 @@ class ForkPool:
 class _RayWorker:
     """A Ray actor: one Evaluator in its own process."""
 
-    def __init__(self, spec_source, spec_file, game_factory):
-        self.ev = Evaluator(spec_source, spec_file, game_factory)
+    def __init__(self, spec_source, spec_file, game_factory, memo_mb=0.0):
+        self.ev = Evaluator(spec_source, spec_file, game_factory, memo_mb)
 
     def rollout(self, task):
         return self.ev.rollout(task)
@@ -240,7 +241,7 @@ class _RayWorker:
 
 class RayPool:
     def __init__(self, spec_source: str, spec_file: str, workers: int, game_factory=None,
-                 address: str | None = None):
+                 address: str | None = None, memo_mb: float = 0.0):
         try:
             import ray
         except ImportError:
@@ -260,7 +261,7 @@ class RayPool:
                 kw.update(address=address)
             ray.init(**kw)
         self._actor: Any = ray.remote(num_cpus=1)(_RayWorker)
-        self._args = (spec_source, spec_file, game_factory)
+        self._args = (spec_source, spec_file, game_factory, memo_mb)
         self._actors = [self._actor.remote(*self._args) for _ in range(workers)]
         self._load = [0] * workers
         self._inflight: dict = {}
@@ -331,15 +332,16 @@ BACKENDS = ("local", "ray", "serial")
 
 
 def make_pool(backend: str, spec_source: str, spec_file: str, workers: int, game_factory=None,
-              address: str | None = None):
+              address: str | None = None, memo_mb: float = 0.0):
     """A pool of `workers` for `backend`: local (forked processes; 0 workers
-    means in-process), ray, or serial (in-process)."""
+    means in-process), ray, or serial (in-process). memo_mb > 0: each
+    worker keeps a behavioural memo of that size (synth.evaluate)."""
     if backend == "serial" or (backend == "local" and workers == 0):
-        return SerialPool(spec_source, spec_file, game_factory)
+        return SerialPool(spec_source, spec_file, game_factory, memo_mb)
     if backend == "local":
-        return ForkPool(spec_source, spec_file, workers, game_factory)
+        return ForkPool(spec_source, spec_file, workers, game_factory, memo_mb)
     if backend == "ray":
-        return RayPool(spec_source, spec_file, workers, game_factory, address)
+        return RayPool(spec_source, spec_file, workers, game_factory, address, memo_mb)
     raise ValueError(f"unknown backend '{backend}' (one of {', '.join(BACKENDS)})")
 
 

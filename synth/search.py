@@ -78,6 +78,7 @@ class SearchConfig:
     snapshot_every: float = 10.0        # seconds between snapshot records
     max_candidates: int | None = None   # stop after this many candidates (benchmarks, tests)
     prefetch: bool = True               # enumerate in a thread while rollouts run (not with serial)
+    memo_mb: float = 2048.0             # behavioural memo per worker (MiB); 0: none (--no-memo)
 
     def check(self):
         if self.minutes is not None and not self.minutes > 0:
@@ -92,6 +93,8 @@ class SearchConfig:
             raise ValueError(f"--seeds must be at least 1, got {self.seeds}")
         if self.seed_order not in ("learned", "fixed"):
             raise ValueError(f"--seed-order must be learned or fixed, got {self.seed_order}")
+        if not self.memo_mb >= 0:
+            raise ValueError(f"--memo-mb must be at least 0, got {self.memo_mb}")
         if self.max_candidates is not None and self.max_candidates < 0:
             raise ValueError(f"max_candidates must be at least 0, got {self.max_candidates}")
 
@@ -240,6 +243,7 @@ class Search:
         self.best: Best | None = None
         self.discoveries: list[Best] = []
         self.c = dict(candidates=0, tested=0, cut=0, rollouts=0, wasted=0, frames=0, errors=0,
+                      frames_simulated=0, calls_checked=0, memo_hits=0,
                       baseline_rollouts=0, worker_restarts=0, enum_s=0.0, filter_s=0.0, sim_s=0.0,
                       compile_s=0.0, cpu_s=0.0, wait_s=0.0)
         self.t0: float = time.perf_counter()
@@ -351,6 +355,10 @@ class Search:
             "rollouts": c["rollouts"],
             "rollouts_per_test": round(c["rollouts"] / c["tested"], 4) if c["tested"] else None,
             "frames": c["frames"],
+            "frames_simulated": c["frames_simulated"],
+            "frames_simulated_per_test": round(c["frames_simulated"] / c["tested"], 2) if c["tested"] else None,
+            "calls_checked_per_test": round(c["calls_checked"] / c["tested"], 2) if c["tested"] else None,
+            "memo_hit_rate": round(c["memo_hits"] / c["rollouts"], 4) if c["rollouts"] else None,
             "errors": c["errors"],
             "best_score": None if b is None else b.score,
             "best_program": None if b is None else b.program,
@@ -473,6 +481,9 @@ class Search:
             c["rollouts"] += 1
             self.stats.add(res.seed, res.score)
         c["frames"] += res.frames
+        c["frames_simulated"] += res.frames if res.simulated < 0 else res.simulated
+        c["calls_checked"] += res.checked
+        c["memo_hits"] += bool(res.hit)
         c["sim_s"] += res.sim_s
         c["compile_s"] += res.compile_s
         c["cpu_s"] += res.cpu_s
@@ -610,7 +621,7 @@ class Search:
 
         def new_pool():
             return make_pool(cfg.backend, self.spec.source, self.spec.file, cfg.workers,
-                             self.game_factory, cfg.address)
+                             self.game_factory, cfg.address, cfg.memo_mb)
 
         pool = new_pool()
         slots = max(1, pool.workers)

@@ -1,0 +1,561 @@
+"""The behavioural memo: a tree of recorded trajectories per seed.
+
+Same effects in the same states give the same trajectory (the engine is
+deterministic and its randomness counter-based), so a candidate policy
+that, at every recorded policy call, has the same *effect* as the recorded
+one (the heading after the turn, forward/back/stand, `use` where the
+template has an onUse) gets the recorded score without a frame simulated.
+
+A tree per seed. A node holds a run of policy calls (global call indices
+`start ..`) with, per call: a compact snapshot of what a policy may read
+(positions, headings, templates, holders, the caller's sensors, the tiles),
+the raw action and its effect; every `CHECKPOINT` frames a full `State`
+copy; the episode's end (score, frames); its children by the call index
+where they branch off. Checking a candidate: its `dsl.frames` plan over a
+node's calls, chunk by chunk (leaf values computed on the snapshots once
+per chunk and kept), gives the first call whose effect differs; a child
+branching there with the candidate's effect is followed; else the candidate
+is simulated from the last checkpoint before that call (frames it repeats
+exactly, as it acts like the recording there) and the new branch recorded.
+
+Exactness: a candidate's score is, bit for bit, its plain rollout's:
+actions are compared by their bits first, and where they differ the effect
+(heading after `movement.turn_toward`) is computed with the same operations
+(numpy only where the result cannot depend on rounding: an angle test within
+1e-9 of its bound is decided by the scalar function). Programs that draw
+random numbers or have effects, and any candidate whose check raises, are
+simulated plainly. tests/test_memo.py holds it to that on every game.
+
+Memory: `max_bytes` per memo (one per worker); beyond it the leaf values and
+then the least recently used childless nodes are dropped (they are rebuilt
+when needed: eviction costs time, never exactness).
+"""
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from beyond_grid import movement as mv
+from beyond_grid.engine import NONE, Sim
+from dsl.frames import NotPlannable, frame_plan, nbytes, pack
+from dsl.types import Type
+
+FIRST_CHUNK = 8         # calls in a node's first block of leaf values; each next block doubles,
+MAX_CHUNK = 1024        # up to this (most candidates differ early: their leaves stay cheap)
+CHECKPOINT = 64         # frames between full state copies
+ANGLE_TIE = 1e-9        # turn_toward's snap test nearer than this to its bound: decided by the scalar code
+_I64 = np.int64
+
+
+@dataclass
+class MemoResult:
+    score: float
+    frames: int         # the episode's length (as a plain rollout's)
+    simulated: int      # frames simulated for it
+    checked: int        # recorded policy calls it was checked against
+    hit: bool           # no frame simulated
+
+
+class _Node:
+    __slots__ = ("start", "parent", "frame", "obj", "bnf", "use", "ax", "ay", "hx", "hy", "ex", "ey",
+                 "snaps", "ckpts", "children", "score", "end_frame", "cache", "nbytes", "used", "alive")
+    # per call, set by _Recorder.finish: frame, acting object, raw action (bnf, use, ax, ay),
+    # heading before (hx, hy) and after the turn (ex, ey), the snapshot
+    frame: np.ndarray
+    obj: np.ndarray
+    bnf: np.ndarray
+    use: np.ndarray
+    ax: np.ndarray
+    ay: np.ndarray
+    hx: np.ndarray
+    hy: np.ndarray
+    ex: np.ndarray
+    ey: np.ndarray
+    snaps: list
+    score: float
+    end_frame: int
+    nbytes: int
+
+    def __init__(self, start: int, parent: "_Node | None"):
+        self.start = start
+        self.parent = parent
+        self.children: dict[int, list[_Node]] = {}
+        self.cache: dict = {}
+        self.ckpts: list = []       # (frame, calls before it, State)
+        self.used = 0
+        self.alive = True
+
+    @property
+    def n(self) -> int:
+        return len(self.frame)
+
+
+class _Snap:
+    """What the policy may read at one call: floats (X, Y, HX, HY rows),
+    ints (TPL, ALIVE, EQ, HOLD rows, shared while unchanged), the derived
+    object tuples (shared), the caller's storage, the surface (shared)."""
+    __slots__ = ("f", "i", "derived", "store", "surface")
+
+    def __init__(self, f, i, derived, store, surface):
+        self.f = f
+        self.i = i
+        self.derived = derived
+        self.store = store
+        self.surface = surface
+
+
+class _Recorder(Sim):
+    """A Sim that records the policy's calls from global call `record_from` on."""
+
+    def __init__(self, game, state, policy, calls: int, record_from: int, node: _Node, ckpt_from: int):
+        super().__init__(game, state, policy)
+        self.calls = calls
+        self.record_from = record_from
+        self.node = node
+        self.ckpt_from = ckpt_from      # frames at or past this are the new branch's
+        self.rec: dict[str, list] = {k: [] for k in ("frame", "obj", "bnf", "use", "ax", "ay",
+                                                        "hx", "hy", "ex", "ey", "snaps")}
+        self._ints: Any = None
+        self._ints_key: Any = None
+        self._surface = state.surface.copy()
+        self._dirty = False
+
+    # tiles change: the next snapshot takes a fresh copy of the surface
+    def change_tile(self, o, code):
+        got = super().change_tile(o, code)
+        if got:
+            self._dirty = True
+        return got
+
+    def rewrite_tiles(self, old, new):
+        super().rewrite_tiles(old, new)
+        self._dirty = True
+
+    def step(self):
+        s = self.state
+        if s.frame % CHECKPOINT == 0 and s.frame >= self.ckpt_from:
+            self.node.ckpts.append((s.frame, self.calls, s.copy()))
+        return super().step()
+
+    def _act(self, o, T, fn):
+        if fn is not self.policy:
+            return Sim._act(self, o, T, fn)
+        k = self.calls
+        self.calls = k + 1
+        if k < self.record_from:
+            return Sim._act(self, o, T, fn)
+        snap = self._snap(o)
+        act = fn(self, o, ())
+        if act is None:
+            act = (0, False, 0.0, 0.0)
+        bnf, use, ax, ay = act
+        hx, hy = self.HX[o], self.HY[o]
+        r = self.rec
+        r["frame"].append(self.state.frame)
+        r["obj"].append(o)
+        r["bnf"].append(int(bnf))
+        r["use"].append(bool(use) and T.on_use is not None)     # use without an onUse does nothing
+        r["ax"].append(float(ax))
+        r["ay"].append(float(ay))
+        r["hx"].append(hx)
+        r["hy"].append(hy)
+        ex, ey = _effect_heading(hx, hy, float(ax), float(ay), T)
+        r["ex"].append(ex)
+        r["ey"].append(ey)
+        r["snaps"].append(snap)
+        Sim._act(self, o, T, lambda rt, me, b: act)
+
+    def _snap(self, o) -> _Snap:
+        if self._dirty:
+            self._surface = self.state.surface.copy()
+            self._dirty = False
+        key = (self.TPL, self.ALIVE, self.EQ, self.HOLD)
+        if self._ints is None or self._ints_key != key:
+            self._ints = self._ints_key = tuple(list(x) for x in key)
+            self._derived = (self._objs, self._of, self._blockers, self._colliders)
+        elif self._derived[0] is not self._objs:
+            self._derived = (self._objs, self._of, self._blockers, self._colliders)
+        st = self.storage[o]
+        return _Snap(np.array((self.X, self.Y, self.HX, self.HY)), self._ints, self._derived,
+                     None if st is None else tuple(st), self._surface)
+
+    def finish(self) -> None:
+        node = self.node
+        r = self.rec
+        node.frame = np.array(r["frame"], dtype=_I64)
+        node.obj = np.array(r["obj"], dtype=_I64)
+        node.bnf = np.array(r["bnf"], dtype=_I64)
+        node.use = np.array(r["use"], dtype=bool)
+        for k in ("ax", "ay", "hx", "hy", "ex", "ey"):
+            setattr(node, k, np.array(r[k], dtype=float))
+        node.snaps = r["snaps"]
+        node.score = self.state.score
+        node.end_frame = self.state.frame
+        node.nbytes = _node_bytes(node)
+
+
+def _node_bytes(node: _Node) -> int:
+    n = node.n
+    b = 11 * 8 * n + 200
+    for s in node.snaps[:1]:
+        b += n * (s.f.nbytes + 150)
+    for _f, _c, st in node.ckpts:
+        b += st._f.nbytes + st._i.nbytes + st.contact.nbytes + st.surface.nbytes + 400
+    return b
+
+
+def _effect_heading(hx, hy, ax, ay, T):
+    """The heading after the action's turn (the engine's Sim._act)."""
+    if ax != 0.0 or ay != 0.0:
+        return mv.turn_toward(hx, hy, ax, ay, T.turn, T.cos_t, T.sin_t)
+    return hx, hy
+
+
+class _Replay(Sim):
+    """The recorded world at one call, as a Runtime for a leaf's compiled code."""
+
+    def __init__(self, game, state):     # noqa: D107 - a bare Sim over a state stub
+        self.game = game
+        self.width = game.width
+        self.height = game.height
+        self.half_w = 0.5 * game.width
+        self.half_h = 0.5 * game.height
+        self.T = game.T
+        self.policy = None
+        self.trace = None
+        self._events = None
+        self._actions = None
+        self.died = False
+        self.state = state
+        self.world = state.world
+        self.storage = [None] * len(state.storage)
+        self._cache = {}
+        self._me = -1
+
+    def show(self, snap: _Snap, me: int) -> None:
+        self.X, self.Y, self.HX, self.HY = snap.f.tolist()
+        self.TPL, self.ALIVE, self.EQ, self.HOLD = snap.i
+        self._objs, self._of, self._blockers, self._colliders = snap.derived
+        if self._me >= 0:
+            self.storage[self._me] = None
+        self.storage[me] = snap.store
+        self._me = me
+        self.state.surface = snap.surface
+        self._cache.clear()
+
+
+class _Frames:
+    """dsl.frames.Frames over one chunk of a node's calls."""
+
+    def __init__(self, memo: "_SeedMemo", node: _Node, c: int):
+        a, b = _chunk(c)
+        b = min(node.n, b)
+        self.memo = memo
+        self.node = node
+        self.c = c
+        self.a = a
+        self.n = b - a
+        self.me = node.obj[a:b]
+        self.hx = node.hx[a:b]
+        self.hy = node.hy[a:b]
+
+    def leaf(self, n, fn, t):
+        key = (n, self.c)
+        cache = self.node.cache
+        got = cache.get(key)
+        if got is None:
+            got = self.memo.leaf_values(self.node, self.a, self.n, fn, t)
+            cache[key] = got
+            self.memo.owner.account(nbytes(got))
+        return got
+
+
+class _SeedMemo:
+    def __init__(self, owner: "TrajectoryMemo", seed: int):
+        self.owner = owner
+        self.seed = seed
+        self.game = owner.game
+        self.root: _Node | None = None
+        self.replay: _Replay | None = None
+
+    def leaf_values(self, node: _Node, a: int, n: int, fn, t):
+        rp = self.replay
+        if rp is None:
+            rp = self.replay = _Replay(self.game, self.game.initial_state(self.seed))
+        snaps = node.snaps
+        objs = node.obj
+        vals = []
+        for j in range(a, a + n):
+            me = int(objs[j])
+            rp.show(snaps[j], me)
+            vals.append(fn(rp, me, ()))
+        return pack(vals, t)
+
+    # --- simulating ------------------------------------------------------------------
+    def simulate(self, parent: _Node | None, at: int, policy, frames_limit: int):
+        """A new node branching off `parent` at call `at` (the root if parent is
+        None), simulated with `policy`; (node, frames simulated)."""
+        game = self.game
+        node = _Node(at, parent)
+        if parent is None:
+            state = game.initial_state(self.seed)
+            calls = 0
+            ckpt_from = 0
+        else:
+            f_at = int(_node_at(parent, at).frame[at - _node_at(parent, at).start])
+            frame, calls, st = _checkpoint(parent, at)
+            state = st.copy()
+            ckpt_from = f_at
+        f0 = state.frame
+        sim = _Recorder(game, state, policy, calls, at, node, ckpt_from)
+        done = sim.player_count() == 0
+        s = sim.state
+        while not done and s.frame < frames_limit:
+            sim.step()
+            if sim.died:
+                sim.died = False
+                done = sim.player_count() == 0
+        sim.finish()
+        if parent is not None:
+            parent.children.setdefault(at, []).append(node)
+        self.owner.account(node.nbytes)
+        self.owner.nodes.append(node)
+        return node, s.frame - f0
+
+    # --- checking --------------------------------------------------------------------------
+    def run(self, plan, policy, T, frames_limit: int) -> MemoResult:
+        owner = self.owner
+        owner.clock += 1
+        if self.root is None:
+            node, sim = self.simulate(None, 0, policy, frames_limit)
+            self.root = node
+            node.used = owner.clock
+            return MemoResult(node.score, node.end_frame, sim, 0, False)
+        node = self.root
+        i = 0
+        checked = 0
+        while True:
+            node.used = owner.clock
+            d, eff, seen = self.diverge(node, i, plan, T)
+            checked += seen
+            if d is None:
+                return MemoResult(node.score, node.end_frame, 0, checked, True)
+            at = node.start + d
+            nxt = None
+            for ch in node.children.get(at, ()):
+                if ch.alive and ch.bnf[0] == eff[0] and ch.use[0] == eff[1] and \
+                        _same(ch.ex[0], eff[2]) and _same(ch.ey[0], eff[3]):
+                    nxt = ch
+                    break
+            if nxt is None:
+                new, sim = self.simulate(node, at, policy, frames_limit)
+                new.used = owner.clock
+                return MemoResult(new.score, new.end_frame, sim, checked, False)
+            node = nxt
+            i = 1
+
+    def diverge(self, node: _Node, i: int, plan, T):
+        """The first local call index >= i at which the plan's effect differs
+        from the node's, its effect (bnf, use, hx, hy), and how many calls were
+        compared; (None, None, compared) if none does."""
+        n = node.n
+        seen = 0
+        has_use = T.on_use is not None
+        c = _chunk_of(i)
+        while _chunk(c)[0] < n:
+            fr = _Frames(self, node, c)
+            bnf, use, ax, ay = plan(fr)
+            a = fr.a
+            lo = max(i - a, 0)
+            sl = slice(a + lo, a + fr.n)
+            bnf, use, ax, ay = bnf[lo:], use[lo:], ax[lo:], ay[lo:]
+            if not has_use:
+                use = np.zeros(len(use), dtype=bool)
+            ruse = node.use[sl]
+            raw = (bnf == node.bnf[sl]) & (use == ruse) & _bits_eq(ax, node.ax[sl]) & _bits_eq(ay, node.ay[sl])
+            if raw.all():
+                seen += len(raw)
+                c += 1
+                continue
+            # where the raw actions differ, compare effects
+            idx = np.flatnonzero(~raw)
+            hx = node.hx[sl][idx]
+            hy = node.hy[sl][idx]
+            ex, ey = _effects(hx, hy, ax[idx], ay[idx], T)
+            same = (bnf[idx] == node.bnf[sl][idx]) & (use[idx] == ruse[idx]) & \
+                _bits_eq(ex, node.ex[sl][idx]) & _bits_eq(ey, node.ey[sl][idx])
+            if same.all():
+                seen += len(raw)
+                c += 1
+                continue
+            k = int(idx[int(np.argmin(same))])
+            seen += k + 1
+            d = a + lo + k
+            j = int(np.argmin(same))
+            return d, (int(bnf[k]), bool(use[k]), float(ex[j]), float(ey[j])), seen
+        return None, None, seen
+
+
+_BOUNDS = [0]
+while _BOUNDS[-1] < 10 ** 7:
+    _BOUNDS.append(_BOUNDS[-1] + min(FIRST_CHUNK << (len(_BOUNDS) - 1), MAX_CHUNK))
+
+
+def _chunk(c: int) -> tuple[int, int]:
+    """Block c's calls [a, b)."""
+    return _BOUNDS[c], _BOUNDS[c + 1]
+
+
+def _chunk_of(i: int) -> int:
+    return bisect.bisect_right(_BOUNDS, i) - 1
+
+
+def _same(a: float, b: float) -> bool:
+    return np.float64(a).view(_I64) == np.float64(b).view(_I64)
+
+
+def _bits_eq(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float).view(_I64) == np.ascontiguousarray(b, dtype=float).view(_I64)
+
+
+def _effects(hx, hy, tx, ty, T):
+    """movement.turn_toward over arrays (the snap test's near ties and NaNs by
+    the scalar function), with a zero vector leaving the heading as it is."""
+    with np.errstate(all="ignore"):
+        zero = (tx == 0.0) & (ty == 0.0)
+        same = (tx == hx) & (ty == hy)
+        det = hx * ty - hy * tx
+        dot = hx * tx + hy * ty
+        ang = np.arctan2(np.abs(det), dot)
+        snap = ang <= T.turn
+        n = np.sqrt(tx * tx + ty * ty)
+        sx, sy = tx / n, ty / n
+        c, s = T.cos_t, T.sin_t
+        cw = det < mv.TURN_DET
+        nx = np.where(cw, hx * c + hy * s, hx * c - hy * s)
+        ny = np.where(cw, -hx * s + hy * c, hx * s + hy * c)
+        m = np.sqrt(nx * nx + ny * ny)
+        rx, ry = nx / m, ny / m
+        ex = np.where(snap, sx, rx)
+        ey = np.where(snap, sy, ry)
+        ex = np.where(same | zero, hx, ex)
+        ey = np.where(same | zero, hy, ey)
+        unsure = ~(same | zero) & ~(np.abs(ang - T.turn) > ANGLE_TIE)
+    for j in np.flatnonzero(unsure):
+        ex[j], ey[j] = _effect_heading(float(hx[j]), float(hy[j]), float(tx[j]), float(ty[j]), T)
+    return ex, ey
+
+
+def _node_at(node: _Node, at: int) -> _Node:
+    """The node on node's path that holds call `at` (node itself or an ancestor)."""
+    x: _Node | None = node
+    while x is not None and at < x.start:
+        x = x.parent
+    assert x is not None
+    return x
+
+
+def _checkpoint(node: _Node, at: int):
+    """The last full state on node's path taken before call `at`."""
+    best = None
+    limit = at
+    x: _Node | None = node
+    while x is not None:
+        for ck in x.ckpts:
+            if ck[1] <= limit and (best is None or ck[0] > best[0]):
+                best = ck
+        limit = x.start
+        x = x.parent
+    assert best is not None, "the root holds the state at frame 0"
+    return best
+
+
+class TrajectoryMemo:
+    """The memo of one worker, for one game: `run(seed, policy) -> MemoResult`
+    or None for a policy it cannot check (then roll it out plainly)."""
+
+    def __init__(self, game, max_mb: float = 2048.0, frames: int | None = None):
+        self.game = game
+        self.max_bytes = int(max_mb * 2 ** 20)
+        self.frames = int(game.spec.frames if frames is None else frames)
+        self.seeds: dict[int, _SeedMemo] = {}
+        self.plans: dict = {}
+        self.bytes = 0
+        self.clock = 0
+        self.nodes: list[_Node] = []
+        self.evicted = 0
+        T = game.T[game.player_index] if game.player_index >= 0 else None
+        self.T = T
+        self.env = game.spec.player_template.env(effects=False)
+
+    def plan(self, policy):
+        key = policy.text
+        got = self.plans.get(key, False)
+        if got is False:
+            try:
+                got = frame_plan(policy.node, self.env, Type.ACTION) if policy.node is not None else None
+            except NotPlannable:
+                got = None
+            if len(self.plans) >= 4096:
+                self.plans.clear()
+            self.plans[key] = got
+        return got
+
+    def run(self, seed: int, policy) -> MemoResult | None:
+        """policy: an engine Policy (its node planned once per text)."""
+        if self.T is None:
+            return None
+        plan = self.plan(policy)
+        if plan is None:
+            return None
+        sm = self.seeds.get(seed)
+        if sm is None:
+            sm = self.seeds[seed] = _SeedMemo(self, seed)
+        try:
+            got = sm.run(plan, policy.fn, self.T, self.frames)
+        except Exception:   # noqa: BLE001 - a program that raises: its plain rollout says what
+            return None
+        self.evict()
+        return got
+
+    def account(self, b: int) -> None:
+        self.bytes += b
+
+    def evict(self) -> None:
+        if self.bytes <= self.max_bytes:
+            return
+        # leaf values first (cheap to recompute), then least recently used childless nodes
+        for node in self.nodes:
+            for v in node.cache.values():
+                self.bytes -= nbytes(v)
+            node.cache.clear()
+        if self.bytes <= self.max_bytes:
+            return
+        live = sorted((x for x in self.nodes if x.alive and not any(x.children.values())),
+                      key=lambda x: x.used)
+        for x in live:
+            if self.bytes <= 0.75 * self.max_bytes:
+                break
+            x.alive = False
+            self.bytes -= x.nbytes
+            self.evicted += 1
+            if x.parent is None:
+                for sm in self.seeds.values():
+                    if sm.root is x:
+                        sm.root = None
+            else:
+                lst = x.parent.children.get(x.start, [])
+                if x in lst:
+                    lst.remove(x)
+                if not lst:
+                    x.parent.children.pop(x.start, None)
+        self.nodes = [x for x in self.nodes if x.alive]
+
+    def stats(self) -> dict:
+        return {"bytes": self.bytes, "nodes": len(self.nodes), "evicted": self.evicted}
+
+
+__all__ = ["MemoResult", "TrajectoryMemo", "NONE"]
