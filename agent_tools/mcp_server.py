@@ -1,17 +1,27 @@
 """`beyond-grid mcp`: the tool's six methods as an MCP server over stdio
 (the official SDK's FastMCP; docs/agent.md section 3).
 
+`python -m agent_tools.mcp_server --session DIR` serves one agent's session
+instead (agent_tools.session: the game, seeds, budget and mode are the
+session's; every call is logged and counted there, new bests recorded):
+check, evaluate, sketch and describe (sketching) or check and evaluate
+(coding), without `game` or `seeds` params. This is the server the CLI agent
+runners (`beyond-grid agent --agent codex|claude`) configure.
+
 Each MCP tool is one of `agent_tools.tool.Tool`'s methods, with the same
 parameters and the same result (as JSON text, and as structured content).
 A bad request is an MCP tool error (`isError`) whose text is the JSON-RPC
 tool's one-line message. Anything the engine prints goes to stderr, never
 into the protocol.
 """
+import argparse
 import json
 import os
 import sys
 
 from agent_tools.tool import RpcError, Tool, _clean
+
+SERVER_NAME = "beyond_grid"     # the MCP server's name in an agent's config (tools mcp__beyond_grid__TOOL)
 
 METHODS = ("games", "describe", "check", "evaluate", "sketch", "render")
 DOCS = {
@@ -29,9 +39,10 @@ DOCS = {
 }
 
 
-def call_tool(tool: Tool, method: str, params: dict):
+def call_tool(tool, method: str, params: dict):
     """One method call as an MCP result: the JSON result, or an error with the
-    tool's one-line message."""
+    tool's one-line message. `tool`: a Tool, or a Session (its call is logged
+    and counted)."""
     from mcp.types import CallToolResult, TextContent
     params = {k: v for k, v in params.items() if v is not None}
     try:
@@ -80,13 +91,61 @@ def build_server(tool: Tool | None = None):
     return server
 
 
-def serve() -> int:
-    """Serve MCP on the process's stdin/stdout until stdin ends. File
-    descriptor 1 is pointed at stderr while serving, so that only protocol
-    messages reach the real stdout."""
+SESSION_DOCS = {
+    "check": "Type-check a policy (one DSL expression of type action): {ok, size, text}.",
+    "evaluate": "Score a complete policy on the session's seeds: {seeds, scores, min, mean, size, text, trace}. "
+                "The objective is `min`. One policy test.",
+    "sketch": "Sketch search: fill the sketch's HOLE (HOLE:type, or HOLE typed by its position; every "
+              "occurrence gets the same fragment) with every fragment up to max_size nodes (default 10), "
+              "antipatterns (DSL, may use #0) excluded; the best completed policy per fragment size. "
+              "Every candidate scored is a policy test; minutes caps it (and the session's budget does).",
+    "describe": "The game's description as JSON.",
+}
+
+
+def build_session_server(session):
+    """The FastMCP server of one session (agent_tools.session.Session): its
+    mode's tools, with the game and seeds fixed by the session."""
+    from mcp.server.fastmcp import FastMCP
+    from mcp.types import CallToolResult, ToolAnnotations
+    server = FastMCP(SERVER_NAME)
+
+    def check(policy: str) -> CallToolResult:
+        return call_tool(session, "check", {"policy": policy})
+
+    def evaluate(policy: str) -> CallToolResult:
+        return call_tool(session, "evaluate", {"policy": policy})
+
+    def sketch(sketch: str, max_size: int | None = None, antipatterns: list[str] | None = None,
+               minutes: float | None = None) -> CallToolResult:
+        return call_tool(session, "sketch", {"sketch": sketch, "max_size": max_size,
+                                             "antipatterns": antipatterns, "minutes": minutes})
+
+    def describe() -> CallToolResult:
+        return call_tool(session, "describe", {})
+
+    # read-only: nothing outside the session folder changes (Codex runs such tools without asking)
+    safe = ToolAnnotations(readOnlyHint=True, destructiveHint=False, openWorldHint=False)
+    for fn in (check, evaluate, sketch, describe):
+        if fn.__name__ in session.tools:
+            server.add_tool(fn, name=fn.__name__, description=SESSION_DOCS[fn.__name__], annotations=safe)
+    return server
+
+
+def serve(session_dir: str | None = None) -> int:
+    """Serve MCP on the process's stdin/stdout until stdin ends (with
+    `session_dir`, that session's tools). File descriptor 1 is pointed at
+    stderr while serving, so that only protocol messages reach the real
+    stdout."""
     import anyio
     from mcp.server.stdio import stdio_server
-    server = build_server()
+    if session_dir is None:
+        server = build_server()
+    else:
+        from agent_tools.session import Session
+        session = Session.open(session_dir)
+        server = build_session_server(session)
+        session.register_server()
     sys.stdout.flush()
     fd = os.dup(1)
     os.dup2(2, 1)
@@ -104,4 +163,22 @@ def serve() -> int:
     return 0
 
 
-__all__ = ["METHODS", "build_server", "call_tool", "serve"]
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m agent_tools.mcp_server",
+                                 description="The tool as an MCP server over stdio.")
+    ap.add_argument("--session", default=None, metavar="DIR",
+                    help="serve this session's tools (agent_tools.session), logging and counting every call")
+    args = ap.parse_args(argv)
+    from agent_tools.session import SessionError
+    try:
+        return serve(args.session)
+    except SessionError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+__all__ = ["METHODS", "SERVER_NAME", "build_server", "build_session_server", "call_tool", "main", "serve"]

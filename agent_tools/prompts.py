@@ -55,7 +55,7 @@ Write policies yourself, test them, and improve them from the scores."""
 
 def system_prompt(spec: GameSpec, mode: str, seeds: list[int], minutes: float, max_turns: int) -> str:
     from beyond_grid.describe import describe
-    tools = SKETCH_TOOLS if mode == "sketch" else CODING_TOOLS
+    tools = SKETCH_TOOLS if mode in ("sketch", "sketching") else CODING_TOOLS
     examples = []
     for name in ("trivial", "original"):
         text = (spec.policies or {}).get(name)
@@ -80,4 +80,36 @@ def system_prompt(spec: GameSpec, mode: str, seeds: list[int], minutes: float, m
     return "\n\n".join(parts) + "\n"
 
 
-__all__ = ["CODING_TOOLS", "SKETCH_TOOLS", "grammar_text", "system_prompt"]
+def workspace_prompt(spec: GameSpec, mode: str, seeds: list[int], minutes: float, server: str) -> str:
+    """The prompt of a CLI coding agent (Codex, Claude Code) in its workspace
+    folder (agent_tools.cli_agents): the files to read, the objective, the
+    MCP tools (named as the agent sees them) and the budget."""
+    sketching = mode in ("sketch", "sketching")
+    names = ("check", "evaluate", "sketch", "describe") if sketching else ("check", "evaluate")
+    tools = SKETCH_TOOLS if sketching else CODING_TOOLS
+    parts = [
+        f"You are writing a character-behaviour policy for the game {spec.name}: one program in a small "
+        "expression language (a DSL), run every frame for your character; its value is the frame's action.",
+        "Read these files in this folder first:\n"
+        "- RULES.md: the game (arena, characters, rules, reward, your character's sensors and the seeds);\n"
+        "- GRAMMAR.md: the constructs, sensors and names a policy of this game may use;\n"
+        "- DSL.md: the language, construct by construct.",
+        f"Objective: the highest MINIMUM score over the {len(seeds)} evaluation seeds "
+        f"({', '.join(str(s) for s in seeds)}); a policy's score on a seed is the sum of its episode's "
+        "rewards. Only the tools below score policies, and the best policy they score is kept "
+        "automatically: what you write in a reply is not scored.",
+        f"The tools are those of the MCP server `{server}` ("
+        + ", ".join(f"`{n}`" for n in names) + "); the game and the seeds are fixed, so they take no "
+        "`game` or `seeds` argument. Call them one after another, not in parallel.\n" + tools,
+        f"Budget: {minutes:g} minutes of wall-clock time, counted from the start of this session; tool "
+        "calls after that are refused and the session is stopped. Use only the DSL's constructs, the "
+        "sensors and the names in GRAMMAR.md (no numbers but `constant`; no effects). Do not edit any "
+        "file but REPORT.md, where you may keep notes and, at the end, your best policy and why it works.",
+    ]
+    examples = [f"- {n}: `{t}`" for n in ("trivial", "original") if (t := (spec.policies or {}).get(n))]
+    if examples:
+        parts.append("Example policies (valid programs, not the best):\n" + "\n".join(examples))
+    return "\n\n".join(parts) + "\n"
+
+
+__all__ = ["CODING_TOOLS", "SKETCH_TOOLS", "grammar_text", "system_prompt", "workspace_prompt"]

@@ -1,7 +1,7 @@
 """`beyond-grid agent`: an LLM agent on a game through an OpenAI-compatible
 endpoint (chat completions with tool calling; docs/agent.md section 4).
 
-Mode `sketch` (the paper's agentic sketching, section 5.2) gives the model
+Mode `sketching` (alias `sketch`; the paper's agentic sketching, section 5.2) gives the model
 check, evaluate, sketch and describe; mode `coding` (the coding-agent
 baseline, section 6) check and evaluate only. Every tool runs through
 `agent_tools.tool.Tool` on the runner's game and seeds. The loop sends the
@@ -21,9 +21,12 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from agent_tools.session import MODES, SessionError, canonical_mode, summarize
+from agent_tools.session import MODE_TOOLS as _SESSION_TOOLS
 from agent_tools.tool import RpcError, Tool, _clean
 
-MODES = ("sketch", "coding")
+MODE_TOOLS = {**_SESSION_TOOLS, "sketch": _SESSION_TOOLS["sketching"]}   # sketch: sketching's alias
+
 RESULT_CHARS = 20000       # a tool result longer than this is cut before it goes back to the model
 
 
@@ -53,24 +56,6 @@ TOOLS = {
                   ["sketch"]),
     "describe": _fn("describe", "The game's description as JSON.", {}, []),
 }
-MODE_TOOLS = {"sketch": ("check", "evaluate", "sketch", "describe"), "coding": ("check", "evaluate")}
-
-
-def summarize(method: str, result: dict) -> dict:
-    """A tool result, short, for the log."""
-    if method == "check":
-        return {"size": result.get("size"), "text": result.get("text")}
-    if method == "evaluate":
-        return {"min": result.get("min"), "mean": result.get("mean"), "size": result.get("size"),
-                "text": result.get("text"), "scores": result.get("scores")}
-    if method == "sketch":
-        best = result.get("best") or []
-        top = max(best, key=lambda r: r["score"]) if best else None
-        return {"sketch": result.get("sketch"), "tested": result.get("tested"), "stopped": result.get("stopped"),
-                "best": None if top is None else {"policy": top["policy"], "score": top["score"]}}
-    if method == "describe":
-        return {"name": result.get("name")}
-    return {}
 
 
 @dataclass
@@ -101,8 +86,10 @@ class AgentRun:
     tool: Tool = field(default_factory=Tool)
 
     def __post_init__(self):
-        if self.mode not in MODES:
-            raise AgentError(f"--mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        try:
+            self.mode = canonical_mode(self.mode)
+        except SessionError as exc:
+            raise AgentError(str(exc)) from None
         if not self.minutes > 0:
             raise AgentError(f"--minutes must be positive, got {self.minutes:g}")
         if self.max_turns < 1:
@@ -317,7 +304,7 @@ def run_agent(args) -> int:
     import openai
     key = args.api_key or os.environ.get("OPENAI_API_KEY") or "none"
     client = openai.OpenAI(base_url=args.base_url, api_key=key, max_retries=2)
-    out = args.out or f"out/agent/{args.game.lower()}-{args.mode}"
+    out = args.out or f"out/agent/{args.game.lower()}-{canonical_mode(args.mode)}"
     run = AgentRun(game=args.game, mode=args.mode, model=args.model, client=client, out=out,
                    minutes=args.minutes, max_turns=args.max_turns, seeds=args.seeds,
                    request_timeout=args.request_timeout, quiet=args.quiet)

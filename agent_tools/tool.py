@@ -271,10 +271,11 @@ def _error(rid, code: int, message: str) -> dict:
     return {"jsonrpc": "2.0", "error": {"code": code, "message": message}, "id": rid}
 
 
-def serve(stdin=None, stdout=None) -> int:
+def serve(stdin=None, stdout=None, tool: "Tool | None" = None) -> int:
     """Answer requests from `stdin` (default: the process's) until it ends.
     With the process's stdout, file descriptor 1 is pointed at stderr while
-    serving, so that nothing but responses reaches the protocol."""
+    serving, so that nothing but responses reaches the protocol. `tool`: a
+    Tool (default a new one), e.g. a session's (agent_tools.session.SessionTool)."""
     if stdin is None:
         stdin = sys.stdin
     if stdout is None:
@@ -283,7 +284,7 @@ def serve(stdin=None, stdout=None) -> int:
         os.dup2(2, 1)
         stdout = os.fdopen(fd, "w", encoding="utf-8", buffering=1)
         sys.stdout = sys.stderr
-    tool = Tool()
+    tool = tool or Tool()
     try:
         for line in stdin:
             out = tool.handle_line(line)
@@ -295,5 +296,27 @@ def serve(stdin=None, stdout=None) -> int:
     return 0
 
 
+def main(argv: list[str] | None = None) -> int:
+    """`python -m agent_tools.tool [--session DIR]`: `beyond-grid tool`, or a session's tools
+    (agent_tools.session: game, seeds and budget fixed, every call logged and counted)."""
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m agent_tools.tool", description="The JSON-RPC 2.0 tool on stdio.")
+    ap.add_argument("--session", default=None, metavar="DIR", help="serve this session's tools")
+    args = ap.parse_args(argv)
+    if args.session is None:
+        return serve()
+    from agent_tools.session import SessionError, SessionTool
+    try:
+        tool = SessionTool(args.session)
+    except SessionError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return serve(tool=tool)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
 __all__ = ["INTERNAL_ERROR", "INVALID_PARAMS", "INVALID_REQUEST", "METHOD_NOT_FOUND", "PARSE_ERROR",
-           "RpcError", "Tool", "serve"]
+           "RpcError", "Tool", "main", "serve"]

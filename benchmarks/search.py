@@ -12,9 +12,11 @@ Per game:
    inflate), rollouts per test, frames simulated per test, recorded calls
    checked per test, the memo's hit rate (rollouts that simulated no frame),
    and the ratio memo / no-memo of tests per core-second.
-2. The same first `--candidates` candidates scored both ways (a fixed
-   amount of work): the wall-time ratio, and whether both give the same best,
-   per-seed scores and test count (they must: the memo changes no score).
+2. The same first `--candidates` candidates scored both ways on one worker
+   (a fixed amount of work, rollout for rollout the same: with two workers the
+   seed orders depend on timing): the wall-time ratio, and whether both give
+   the same best, per-seed scores, test and rollout counts (they must: the
+   memo changes no score).
 3. With `--speedup`: those candidates on 1 worker and on 2 (the pool's
    scaling), estimated as if each worker had a core.
 
@@ -118,7 +120,7 @@ def main(argv=None) -> int:
         row = {"game": spec.name, "memo": m, "plain": p,
                "ratio": m["tests_per_core_s"] / max(1e-9, p["tests_per_core_s"])}
         if args.candidates:
-            row["work"] = same_work(spec, args.candidates, args.workers)
+            row["work"] = same_work(spec, args.candidates, 1)
         if args.speedup:
             row.update(speedup(spec, args.candidates or 30))
         rows.append(row)
@@ -130,7 +132,8 @@ def main(argv=None) -> int:
                   f"simulated/test {r['simulated_per_test']:8.0f}  checked/test {r['checked_per_test']:8.0f}  "
                   f"hit rate {r['hit_rate']:5.2f}  load {r['load']:.1f}")
         print(f"  ratio memo / no memo (tests per core-second): {row['ratio']:.2f}x; "
-              f"paper's laptop {PAPER_TESTS_PER_CORE_S:.0f}/core-s: ours {m['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.3f} of it")
+              f"paper's laptop {PAPER_TESTS_PER_CORE_S:.0f}/core-s: "
+              f"ours {m['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.3f} of it")
         if "work" in row:
             w = row["work"]
             print(f"  same {w['n']} candidates: {w['t_plain']:.1f} s without, {w['t_memo']:.1f} s with the memo "

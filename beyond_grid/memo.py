@@ -61,9 +61,9 @@ class MemoResult:
 
 class _Node:
     __slots__ = ("start", "parent", "frame", "obj", "bnf", "use", "ax", "ay", "hx", "hy", "ex", "ey",
-                 "snaps", "ckpts", "children", "score", "end_frame", "cache", "nbytes", "used", "alive")
+                 "flat", "off", "meta", "ckpts", "children", "score", "end_frame", "cache", "nbytes", "used", "alive")
     # per call, set by _Recorder.finish: frame, acting object, raw action (bnf, use, ax, ay),
-    # heading before (hx, hy) and after the turn (ex, ey), the snapshot
+    # heading before (hx, hy) and after the turn (ex, ey), the snapshot (flat, off, meta)
     frame: np.ndarray
     obj: np.ndarray
     bnf: np.ndarray
@@ -74,7 +74,9 @@ class _Node:
     hy: np.ndarray
     ex: np.ndarray
     ey: np.ndarray
-    snaps: list
+    flat: np.ndarray        # the snapshots' floats (X, Y, HX, HY per call, from off[call])
+    off: np.ndarray
+    meta: list              # per call: (TPL, ALIVE, EQ, HOLD lists; derived tuples; storage; surface)
     score: float
     end_frame: int
     nbytes: int
@@ -93,35 +95,24 @@ class _Node:
         return len(self.frame)
 
 
-class _Snap:
-    """What the policy may read at one call: floats (X, Y, HX, HY rows),
-    ints (TPL, ALIVE, EQ, HOLD rows, shared while unchanged), the derived
-    object tuples (shared), the caller's storage, the surface (shared)."""
-    __slots__ = ("f", "i", "derived", "store", "surface")
-
-    def __init__(self, f, i, derived, store, surface):
-        self.f = f
-        self.i = i
-        self.derived = derived
-        self.store = store
-        self.surface = surface
-
-
 class _Recorder(Sim):
     """A Sim that records the policy's calls from global call `record_from` on."""
 
     def __init__(self, game, state, policy, calls: int, record_from: int, node: _Node, ckpt_from: int):
-        super().__init__(game, state, policy)
+        super().__init__(game, state, None)
         self.calls = calls
         self.record_from = record_from
         self.node = node
         self.ckpt_from = ckpt_from      # frames at or past this are the new branch's
-        self.rec: dict[str, list] = {k: [] for k in ("frame", "obj", "bnf", "use", "ax", "ay",
-                                                        "hx", "hy", "ex", "ey", "snaps")}
+        self.calls_rec: list = []      # per call: (frame, object, bnf, use, ax, ay, hx, hy)
+        self.flat: list = []           # per call: X, Y, HX, HY of every slot, one after the other
+        self.offs: list = []           # per call: where its floats start in `flat`
+        self.meta: list = []           # per call: (ints, derived tuples, the caller's storage, surface)
         self._ints: Any = None
-        self._ints_key: Any = None
         self._surface = state.surface.copy()
         self._dirty = False
+        self.T_player = game.T[game.player_index]
+        self.policy = self._wrap(policy, self.T_player)
 
     # tiles change: the next snapshot takes a fresh copy of the surface
     def change_tile(self, o, code):
@@ -140,68 +131,67 @@ class _Recorder(Sim):
             self.node.ckpts.append((s.frame, self.calls, s.copy()))
         return super().step()
 
-    def _act(self, o, T, fn):
-        if fn is not self.policy:
-            return Sim._act(self, o, T, fn)
-        k = self.calls
-        self.calls = k + 1
-        if k < self.record_from:
-            return Sim._act(self, o, T, fn)
-        snap = self._snap(o)
-        act = fn(self, o, ())
-        if act is None:
-            act = (0, False, 0.0, 0.0)
-        bnf, use, ax, ay = act
-        hx, hy = self.HX[o], self.HY[o]
-        r = self.rec
-        r["frame"].append(self.state.frame)
-        r["obj"].append(o)
-        r["bnf"].append(int(bnf))
-        r["use"].append(bool(use) and T.on_use is not None)     # use without an onUse does nothing
-        r["ax"].append(float(ax))
-        r["ay"].append(float(ay))
-        r["hx"].append(hx)
-        r["hy"].append(hy)
-        ex, ey = _effect_heading(hx, hy, float(ax), float(ay), T)
-        r["ex"].append(ex)
-        r["ey"].append(ey)
-        r["snaps"].append(snap)
-        Sim._act(self, o, T, lambda rt, me, b: act)
+    def _wrap(self, policy, T):
+        """The policy, recording each call from `record_from` on (Sim._act
+        then applies the action as usual; the other objects' programs run
+        untouched)."""
+        calls, flat, offs, meta = self.calls_rec, self.flat, self.offs, self.meta
+        has_use = T.on_use is not None
 
-    def _snap(self, o) -> _Snap:
-        if self._dirty:
-            self._surface = self.state.surface.copy()
-            self._dirty = False
-        key = (self.TPL, self.ALIVE, self.EQ, self.HOLD)
-        if self._ints is None or self._ints_key != key:
-            self._ints = self._ints_key = tuple(list(x) for x in key)
-            self._derived = (self._objs, self._of, self._blockers, self._colliders)
-        elif self._derived[0] is not self._objs:
-            self._derived = (self._objs, self._of, self._blockers, self._colliders)
-        st = self.storage[o]
-        return _Snap(np.array((self.X, self.Y, self.HX, self.HY)), self._ints, self._derived,
-                     None if st is None else tuple(st), self._surface)
+        def recorded(rt, o, binders=()):
+            k = self.calls
+            self.calls = k + 1
+            if k < self.record_from:
+                return policy(rt, o, binders)
+            # what the policy may read, before it runs
+            if self._dirty:
+                self._surface = self.state.surface.copy()
+                self._dirty = False
+            key = (self.TPL, self.ALIVE, self.EQ, self.HOLD)
+            if self._ints is None or self._ints != key:
+                self._ints = tuple(list(x) for x in key)
+                self._derived = (self._objs, self._of, self._blockers, self._colliders)
+            elif self._derived[0] is not self._objs:
+                self._derived = (self._objs, self._of, self._blockers, self._colliders)
+            st = self.storage[o]
+            offs.append(len(flat))
+            flat.extend(self.X)
+            flat.extend(self.Y)
+            flat.extend(self.HX)
+            flat.extend(self.HY)
+            meta.append((self._ints, self._derived, None if st is None else tuple(st), self._surface))
+            act = policy(rt, o, binders)
+            if act is None:
+                act = (0, False, 0.0, 0.0)
+            bnf, use, ax, ay = act
+            # use without an onUse does nothing
+            calls.append((self.state.frame, o, bnf, use and has_use, float(ax), float(ay),
+                          self.HX[o], self.HY[o]))
+            return act
+        return recorded
 
     def finish(self) -> None:
         node = self.node
-        r = self.rec
-        node.frame = np.array(r["frame"], dtype=_I64)
-        node.obj = np.array(r["obj"], dtype=_I64)
-        node.bnf = np.array(r["bnf"], dtype=_I64)
-        node.use = np.array(r["use"], dtype=bool)
-        for k in ("ax", "ay", "hx", "hy", "ex", "ey"):
-            setattr(node, k, np.array(r[k], dtype=float))
-        node.snaps = r["snaps"]
+        n = len(self.calls_rec)
+        cols = list(zip(*self.calls_rec)) if n else [()] * 8
+        node.frame = np.array(cols[0], dtype=_I64)
+        node.obj = np.array(cols[1], dtype=_I64)
+        node.bnf = np.array(cols[2], dtype=_I64)
+        node.use = np.array(cols[3], dtype=bool)
+        for k, c in zip(("ax", "ay", "hx", "hy"), cols[4:]):
+            setattr(node, k, np.array(c, dtype=float))
+        # the headings after the turns, all at once (the same bits as Sim._act's)
+        node.ex, node.ey = _effects(node.hx, node.hy, node.ax, node.ay, self.T_player)
+        node.flat = np.array(self.flat, dtype=float)
+        node.off = np.array(self.offs, dtype=_I64)
+        node.meta = self.meta
         node.score = self.state.score
         node.end_frame = self.state.frame
         node.nbytes = _node_bytes(node)
 
 
 def _node_bytes(node: _Node) -> int:
-    n = node.n
-    b = 11 * 8 * n + 200
-    for s in node.snaps[:1]:
-        b += n * (s.f.nbytes + 150)
+    b = 11 * 8 * node.n + node.flat.nbytes + 120 * node.n + 400
     for _f, _c, st in node.ckpts:
         b += st._f.nbytes + st._i.nbytes + st.contact.nbytes + st.surface.nbytes + 400
     return b
@@ -235,15 +225,23 @@ class _Replay(Sim):
         self._cache = {}
         self._me = -1
 
-    def show(self, snap: _Snap, me: int) -> None:
-        self.X, self.Y, self.HX, self.HY = snap.f.tolist()
-        self.TPL, self.ALIVE, self.EQ, self.HOLD = snap.i
-        self._objs, self._of, self._blockers, self._colliders = snap.derived
+    def show(self, node: _Node, j: int, me: int) -> None:
+        """The world as the policy saw it at node's call j."""
+        ints, derived, store, surface = node.meta[j]
+        n = len(ints[0])
+        a = int(node.off[j])
+        f = node.flat
+        self.X = f[a:a + n].tolist()
+        self.Y = f[a + n:a + 2 * n].tolist()
+        self.HX = f[a + 2 * n:a + 3 * n].tolist()
+        self.HY = f[a + 3 * n:a + 4 * n].tolist()
+        self.TPL, self.ALIVE, self.EQ, self.HOLD = ints
+        self._objs, self._of, self._blockers, self._colliders = derived
         if self._me >= 0:
             self.storage[self._me] = None
-        self.storage[me] = snap.store
+        self.storage[me] = store
         self._me = me
-        self.state.surface = snap.surface
+        self.state.surface = surface
         self._cache.clear()
 
 
@@ -285,12 +283,11 @@ class _SeedMemo:
         rp = self.replay
         if rp is None:
             rp = self.replay = _Replay(self.game, self.game.initial_state(self.seed))
-        snaps = node.snaps
         objs = node.obj
         vals = []
         for j in range(a, a + n):
             me = int(objs[j])
-            rp.show(snaps[j], me)
+            rp.show(node, j, me)
             vals.append(fn(rp, me, ()))
         return pack(vals, t)
 

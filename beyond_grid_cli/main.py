@@ -12,7 +12,9 @@ engine as a game factory (`beyond_grid.factory.game_from_source`).
                             [--out DIR] [--seeds N]
     beyond-grid tool        (JSON-RPC 2.0 on stdin/stdout; docs/agent.md)
     beyond-grid mcp         (the same methods as an MCP server over stdio)
-    beyond-grid agent GAME --mode sketch|coding --model M --base-url URL [--minutes 20] [--out DIR]
+    beyond-grid agent GAME --mode sketching|coding --model M --base-url URL [--minutes 20] [--out DIR]
+    beyond-grid agent GAME --mode sketching|coding --agent codex|claude [--minutes 20] [--out DIR]
+    beyond-grid agent --report DIR [DIR ...]
 
 GAME is a game's name (case-insensitive) or a path to a spec file; PROGRAM is
 program text, `@file`, or `original`, `reference`, `trivial` (the spec's
@@ -162,24 +164,79 @@ def cmd_play(args) -> int:
 
 
 def cmd_render(args) -> int:
+    from pathlib import Path
     from beyond_grid.render import check_output, record
-    game = _game(args.game)
-    text, origin = _policy_text(game, args.policy)
-    policy = game.compile(text, origin=origin)
+    from beyond_grid.replay import ReplayError, describe, search_result, write_replay
     out = args.output
-    try:
-        check_output(out)
-    except ValueError as exc:
-        raise CliError(f"-o {exc}") from None
+    html = Path(out).suffix.lower() in (".html", ".htm")
+    worst = None
+    if args.from_dir is not None:
+        if args.policy is not None:
+            raise CliError("give --policy or --from, not both (--from replays the search's best.dsl)")
+        try:
+            found = search_result(args.from_dir)
+        except ReplayError as exc:
+            raise CliError(str(exc)) from None
+        name = args.game or found["game"]
+        if name is None:
+            raise CliError(f"--from {args.from_dir}: summary.json names no game; give GAME")
+        game = _game(name)
+        if found["game"] and found["game"].lower() != game.spec.name.lower():
+            raise CliError(f"--from {args.from_dir}: the search was on {found['game']}, not {game.spec.name}")
+        text, origin = found["program"], str(Path(args.from_dir) / "best.dsl")
+        worst = found
+    else:
+        if args.game is None or args.policy is None:
+            raise CliError("render needs GAME and --policy PROGRAM (or --from a search's output folder)")
+        game = _game(args.game)
+        text, origin = _policy_text(game, args.policy)
+    policy = game.compile(text, origin=origin)
+    if not html:
+        try:
+            check_output(out)
+        except ValueError as exc:
+            if Path(out).suffix.lower() not in (".gif", ".mp4", ".png"):
+                raise CliError(f"-o {out}: the output must end in .gif, .mp4 or .png (a picture) "
+                               "or .html (a replay)") from None
+            raise CliError(f"-o {exc}") from None
     if args.every < 1:
         raise CliError(f"--every must be at least 1, got {args.every}")
     if args.frame is not None and args.frame < 1:
         raise CliError(f"--frame must be at least 1, got {args.frame}")
+    if args.seed is not None and args.seed_list is not None:
+        raise CliError("give --seed or --seed-list, not both")
+    if html and args.frame is not None:
+        raise CliError("--frame is for pictures; a .html replay holds every frame")
+    if args.seed_list is not None:
+        if not html:
+            raise CliError("--seed-list needs a .html output (one replay page, a seed menu)")
+        seeds = _seed_list(game, None, args.seed_list)
+    elif args.seed is not None:
+        seeds = [args.seed]
+    elif worst is not None:
+        seeds = [worst["seed"]]
+    else:
+        seeds = [game.spec.seeds[0]]
     _check_writable(out)
-    progress = _Progress(f"render {game.spec.name}", game.spec.frames, sys.stderr.isatty())
+    if worst is not None:
+        print(f"{origin}: {text}  (replaying seed {seeds[0]}; its worst seed is {worst['seed']}, "
+              f"score {worst['score']:g})", file=sys.stderr)
+    progress = _Progress(f"render {game.spec.name}", game.spec.frames * len(seeds), sys.stderr.isatty())
     try:
-        seed = game.spec.seeds[0] if args.seed is None else args.seed
-        info = record(game, policy, seed, out, every=args.every, frame=args.frame, progress=progress)
+        if html:
+            seen = {"base": 0, "last": 0}
+
+            def step(frame, total):         # frames over every seed's rollout
+                if frame < seen["last"]:
+                    seen["base"] += seen["last"]
+                seen["last"] = frame
+                progress(seen["base"] + frame, total)
+            info = write_replay(game, policy, seeds, out, progress=step)
+            print(describe(info))
+            return 0
+        info = record(game, policy, seeds[0], out, every=args.every, frame=args.frame, progress=progress)
+    except ReplayError as exc:
+        raise CliError(f"-o {out}: {exc}") from None
     except OSError as exc:
         raise CliError(f"-o {out}: cannot write: {exc.strerror}") from None
     finally:
@@ -214,7 +271,8 @@ def _search_config(args):
                        seed_order=args.seed_order, disabled=tuple(args.no_antipattern),
                        antipatterns=not args.no_antipatterns, ours=not args.no_ours,
                        baseline=not args.no_baseline, heldout=not args.no_heldout,
-                       snapshot_every=args.snapshot_every)
+                       snapshot_every=args.snapshot_every,
+                       memo_mb=0.0 if getattr(args, "no_memo", False) else getattr(args, "memo_mb", 2048.0))
     try:
         cfg.check()
     except ValueError as exc:
@@ -315,6 +373,10 @@ def cmd_sketch(args) -> int:
     from synth.record import Recorder
     from synth.search import ResumeError, SearchConfig, load_state
     from synth.sketch import SketchError, SketchSearch
+    if args.auto:
+        return _cmd_autosketch(args)
+    if args.sketch is None:
+        raise CliError("sketch: give a SKETCH (program text with a HOLE, or @file), or --auto")
     game = _game(args.game)
     text, _ = read_program(args.sketch)
     workers = 0 if args.workers is None else args.workers
@@ -354,6 +416,92 @@ def cmd_sketch(args) -> int:
     return 0
 
 
+def _cmd_autosketch(args) -> int:
+    """`sketch GAME --auto`: sketches punched into the best programs so far,
+    each hole searched bottom-up, one budget (synth.autosketch)."""
+    from beyond_grid.factory import game_from_source
+    from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, AutoSketch
+    from synth.pool import PoolError
+    from synth.record import Recorder
+    from synth.search import SearchConfig
+    if args.sketch is not None:
+        raise CliError(f"sketch --auto makes its own sketches; drop the SKETCH argument ({args.sketch!r})")
+    for opt in ("resume", "antipattern"):
+        if getattr(args, opt):
+            raise CliError(f"sketch --auto: --{opt} is not supported")
+    game = _game(args.game)
+    try:
+        sizes = tuple(int(x) for x in args.hole_sizes.split(",") if x.strip()) if args.hole_sizes else None
+    except ValueError:
+        raise CliError(f"--hole-sizes: expected comma-separated sizes, got '{args.hole_sizes}'") from None
+    if sizes is None:
+        top = args.max_size or DEFAULT_HOLE_SIZES[-1]
+        sizes = tuple(h for h in DEFAULT_HOLE_SIZES if h < top) + (top,)
+    minutes = args.minutes
+    if minutes is None and args.max_sketches is None:
+        minutes = 20.0
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    # --max-size bounds both what the plain phase enumerates and the largest fragment
+    cfg = SearchConfig(minutes=minutes, workers=workers, seeds=args.seeds, heldout=not args.no_heldout,
+                       snapshot_every=args.snapshot_every, max_size=args.max_size)
+    auto = AutoConfig(plain_fraction=args.plain_fraction, plain_candidates=args.plain_candidates,
+                      hole_sizes=sizes, sketch_candidates=args.sketch_candidates,
+                      sketch_seconds=args.sketch_seconds, max_sketches=args.max_sketches,
+                      parents=args.parents, reference=not args.no_reference)
+    out = args.out or f"out/autosketch/{game.spec.name.lower()}"
+    try:
+        cfg.check()
+        run = AutoSketch(game.spec, cfg, auto, None, game_from_source)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    try:
+        recorder = Recorder(out, quiet=args.quiet)
+    except OSError as exc:
+        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+
+    def on_record(rec):
+        recorder(rec)
+        if args.quiet:
+            return
+        if rec["event"] == "sketch":
+            best = "-" if rec["best_score"] is None else format(rec["best_score"], "g")
+            print(f"[{rec['elapsed']:7.1f}s] tested {rec['tested']:6d}  best {best}  "
+                  f"sketch {rec['n']} (hole {rec['hole']}, up to {rec['bound']}): {rec['sketch']}",
+                  file=sys.stderr, flush=True)
+        elif rec["event"] == "phase":
+            print(f"[{rec['elapsed']:7.1f}s] plain search done ({rec['plain_candidates']} candidates); "
+                  "sketching", file=sys.stderr, flush=True)
+    run.on_record = on_record
+    if not args.quiet:
+        budget = f"{minutes:g} min" if minutes else "no time limit"
+        print(f"auto sketching {game.spec.name}: {budget}, hole sizes {', '.join(map(str, sizes))}, "
+              f"{workers} worker(s), writing {out}/ (Ctrl-C ends it cleanly)", file=sys.stderr)
+    try:
+        result = run.run()
+    except PoolError as exc:
+        raise CliError(str(exc)) from None
+
+    def draw(program, path):
+        from beyond_grid.render import record
+        record(game, game.compile(program), game.spec.seeds[0], path)
+    files = recorder.finish(result, draw, picture=not args.no_pictures)
+    b = result.best
+    print(f"{game.spec.name}: auto sketch stopped ({result.stopped}) after {result.elapsed:.1f}s; "
+          f"tested {result.tested} candidates ({result.plain_tested} in the plain search), "
+          f"{len(result.sketches)} sketches")
+    if b is None:
+        print("no candidate was scored")
+    else:
+        ev = result.eval or {}
+        print(f"best (size {b.size}, from {b.source}): {b.program}")
+        print(f"  search seeds   min {ev['min']:g}  mean {ev['mean']:.2f}  over {len(ev['seeds'])}")
+        if result.heldout:
+            h = result.heldout
+            print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
+    print("wrote " + ", ".join(files))
+    return 0
+
+
 def cmd_tool(args) -> int:
     """JSON-RPC 2.0 over stdin/stdout, one request a line (docs/agent.md)."""
     from agent_tools.tool import serve
@@ -371,7 +519,33 @@ def cmd_mcp(args) -> int:
 
 
 def cmd_agent(args) -> int:
-    """An LLM agent (sketching, or the coding-agent baseline) through an OpenAI-compatible endpoint."""
+    """An LLM agent on a game (agentic sketching, or the coding-agent baseline): a chat model at an
+    OpenAI-compatible endpoint, or a CLI coding agent (Codex, Claude Code) over MCP; or --report DIR."""
+    if args.report is not None:
+        from agent_tools.accounting import AccountingError, format_table, tool_call_table
+        try:
+            tables = [tool_call_table(d) for d in args.report]
+        except AccountingError as exc:
+            raise CliError(str(exc)) from None
+        print(format_table(tables))
+        return 0
+    if args.game is None:
+        raise CliError("agent: give a GAME (or --report DIR)")
+    if args.agent in ("codex", "claude"):
+        try:
+            import mcp.server.fastmcp  # noqa: F401
+        except ImportError as exc:
+            raise CliError(f"beyond-grid agent --agent {args.agent} needs the agents extra "
+                           f"(pip install 'beyond-grid[agents]'): {exc}") from None
+        from agent_tools.cli_agents import run_cli_agent
+        from agent_tools.runner import AgentError
+        try:
+            return run_cli_agent(args)
+        except AgentError as exc:
+            raise CliError(str(exc)) from None
+    for opt in ("model", "base_url"):
+        if getattr(args, opt) is None:
+            raise CliError(f"agent --agent openai needs --{opt.replace('_', '-')}")
     try:
         import openai  # noqa: F401
     except ImportError as exc:
@@ -407,11 +581,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write every frame (objects, actions, reward, events) as one JSON line")
     p.set_defaults(fn=cmd_play)
 
-    p = sub.add_parser("render", help="a top-down animation or picture of one rollout")
-    p.add_argument("game", help="game name or spec file")
-    p.add_argument("--policy", required=True, help="program text, @file, 'original', 'reference' or 'trivial'")
+    p = sub.add_parser("render", help="a top-down animation, picture or interactive HTML replay of a rollout")
+    p.add_argument("game", nargs="?", help="game name or spec file (with --from: default the search's)")
+    p.add_argument("--policy", default=None, help="program text, @file, 'original', 'reference' or 'trivial'")
+    p.add_argument("--from", dest="from_dir", default=None, metavar="DIR",
+                   help="a search's output folder: its best.dsl, on its worst seed (summary.json) unless --seed")
     p.add_argument("--seed", type=int, default=None, help="level seed (default: the first evaluation seed)")
-    p.add_argument("-o", "--output", required=True, help="out.gif, out.mp4 (needs the viz extra) or out.png")
+    p.add_argument("--seed-list", default=None, help="replay.html: several comma-separated seeds in one page")
+    p.add_argument("-o", "--output", required=True,
+                   help="replay.html (interactive: the program with the branch taken at each frame), "
+                        "out.gif, out.mp4 (needs the viz extra) or out.png")
     p.add_argument("--every", type=int, default=3, help="animation: one picture every N frames (default 3)")
     p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows it)")
     p.set_defaults(fn=cmd_render)
@@ -431,6 +610,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: forked processes; ray: Ray actors (the 'cluster' extra)")
     p.add_argument("--address", default=None, help="with --backend ray: an existing cluster's address")
+    p.add_argument("--memo-mb", type=float, default=2048.0,
+                   help="behavioural memo per worker, MiB (default 2048; scores are the same with or without)")
+    p.add_argument("--no-memo", action="store_true",
+                   help="score every candidate by a plain rollout (the same results, slower)")
     p.add_argument("--out", default=None, help="output directory (default out/search/GAME)")
     p.add_argument("--resume", action="store_true",
                    help="go on from the interrupted (or killed) search in --out (its state.json); "
@@ -461,8 +644,13 @@ def build_parser() -> argparse.ArgumentParser:
                                    "every occurrence gets the same fragment), score each completed "
                                    "policy, print the best per fragment size.")
     p.add_argument("game", help="game name or spec file")
-    p.add_argument("sketch", help="the sketch: program text with holes, or @file")
-    p.add_argument("--max-size", type=int, default=None, help="largest fragment size (default 10)")
+    p.add_argument("sketch", nargs="?", help="the sketch: program text with holes, or @file (none with --auto)")
+    p.add_argument("--auto", action="store_true",
+                   help="no sketch given: punch holes into the best programs found so far and search each "
+                        "(after a short plain search), under one budget (docs/agent.md section 5)")
+    p.add_argument("--max-size", type=int, default=None,
+                   help="largest fragment size (default 10; with --auto: 8, the last of --hole-sizes, and "
+                        "also the plain phase's bound, default the game's)")
     p.add_argument("--antipattern", action="append", default=[], metavar="P",
                    help="a pattern (DSL text, may use #0) no fragment may contain (repeatable)")
     p.add_argument("--minutes", type=float, default=None, help="time budget (default: until done)")
@@ -474,6 +662,20 @@ def build_parser() -> argparse.ArgumentParser:
                         "give the same sketch and options; --minutes is this run's budget")
     p.add_argument("--snapshot-every", type=float, default=10.0, help="seconds between progress lines")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    a = p.add_argument_group("--auto")
+    a.add_argument("--max-sketches", type=int, default=None, help="stop after this many sketches")
+    a.add_argument("--plain-fraction", type=float, default=0.25,
+                   help="share of the budget for the opening plain search (default 0.25)")
+    a.add_argument("--plain-candidates", type=int, default=None,
+                   help="end the plain search after this many candidates instead (deterministic)")
+    a.add_argument("--hole-sizes", default=None, help="fragment bounds in turn, as 4,6,8 (default up to --max-size)")
+    a.add_argument("--sketch-candidates", type=int, default=None,
+                   help="most completions per sketch (default: a time slice, 5%% of the budget)")
+    a.add_argument("--sketch-seconds", type=float, default=None, help="time slice per sketch")
+    a.add_argument("--parents", type=int, default=4, help="how many of the best programs get holes (default 4)")
+    a.add_argument("--no-reference", action="store_true", help="do not score the game's reference policy first")
+    a.add_argument("--no-heldout", action="store_true", help="skip scoring the best on held-out seeds")
+    a.add_argument("--no-pictures", action="store_true", help="skip best.png")
     p.set_defaults(fn=cmd_sketch)
 
     p = sub.add_parser("tool", help="JSON-RPC 2.0 tool on stdin/stdout for agents (docs/agent.md)")
@@ -483,20 +685,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(fn=cmd_mcp)
 
     p = sub.add_parser("agent", help="run an LLM agent on a game: agentic sketching or the coding agent",
-                       description="An OpenAI-compatible chat model with tool calling writes policies; "
-                                   "the best by minimum score is kept (docs/agent.md section 4).")
-    p.add_argument("game", help="game name or spec file")
-    p.add_argument("--mode", choices=("sketch", "coding"), default="sketch",
-                   help="sketch: check, evaluate, sketch, describe; coding (the baseline): check, evaluate")
-    p.add_argument("--model", required=True, help="the model name the endpoint serves")
-    p.add_argument("--base-url", required=True, help="the OpenAI-compatible endpoint, as http://127.0.0.1:8000/v1")
+                       description="A chat model at an OpenAI-compatible endpoint (--agent openai), or the "
+                                   "Codex CLI or Claude Code over a per-run MCP server, writes policies; the "
+                                   "best the tool scored is kept (docs/agent.md sections 4-7).")
+    p.add_argument("game", nargs="?", help="game name or spec file")
+    p.add_argument("--mode", choices=("sketching", "sketch", "coding"), default="sketching",
+                   help="sketching (or sketch): check, evaluate, sketch, describe; coding (the baseline): "
+                        "check, evaluate")
+    p.add_argument("--agent", choices=("openai", "codex", "claude"), default="openai",
+                   help="openai: a chat-completions loop (--model, --base-url); codex: `codex exec`; "
+                        "claude: `claude -p` (default openai)")
+    p.add_argument("--model", default=None, help="the model name (needed with --agent openai)")
+    p.add_argument("--base-url", default=None, help="--agent openai: the endpoint, as http://127.0.0.1:8000/v1")
     p.add_argument("--api-key", default=None, help="API key (default: $OPENAI_API_KEY; a dummy for local servers)")
     p.add_argument("--minutes", type=float, default=20.0, help="wall-clock budget (default 20, the paper's)")
-    p.add_argument("--max-turns", type=int, default=200, help="most model replies (default 200)")
+    p.add_argument("--max-turns", type=int, default=200, help="--agent openai: most model replies (default 200)")
     p.add_argument("--seeds", type=int, default=None,
                    help="score on the first N evaluation seeds (default: all)")
-    p.add_argument("--out", default=None, help="output directory (default out/agent/GAME-MODE)")
+    p.add_argument("--out", default=None, help="output directory (default out/agent/GAME-MODE[-AGENT])")
     p.add_argument("--request-timeout", type=float, default=600.0, help="seconds per model request (default 600)")
+    p.add_argument("--agent-command", default=None, metavar="EXE",
+                   help="--agent codex|claude: the executable (default: codex or claude on PATH)")
+    p.add_argument("--agent-arg", action="append", default=[], metavar="ARG",
+                   help="--agent codex|claude: one more argument for its command line (repeatable)")
+    p.add_argument("--report", nargs="+", default=None, metavar="DIR",
+                   help="print the tool-call table of these session or agent-run folders and exit")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(fn=cmd_agent)
 

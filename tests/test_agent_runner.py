@@ -191,3 +191,163 @@ def test_the_time_budget_ends_the_run(tmp_path):
     assert rc == 0 and summary["stopped"] == "time" and summary["tests"] == 0
     assert len(fake.requests) <= 1      # a call made after the budget is refused, not run
     assert all(not r["ok"] and "is up" in r["error"] for r in log if r["kind"] == "call")
+
+
+# --- CLI agents (agent_tools.cli_agents): fake `codex` / `claude` executables ---------------------------
+
+FAKE_AGENT = r'''#!PYTHON
+"""A fake CLI agent: records its command line, finds the MCP server in it
+(codex: -c overrides; claude: --mcp-config), speaks MCP to it with the SDK's
+client, claims a policy it never scored, and (FAKE_SLEEP) waits to be killed."""
+import asyncio, json, os, sys, time
+
+argv = sys.argv
+name = os.path.basename(argv[0])
+if name == "codex":
+    cfg = dict(argv[i + 1].split("=", 1) for i, a in enumerate(argv) if a == "-c")
+    server = next(k.split(".")[1] for k in cfg if k.startswith("mcp_servers."))
+    command = json.loads(cfg[f"mcp_servers.{server}.command"])
+    args = json.loads(cfg[f"mcp_servers.{server}.args"])
+else:
+    conf = json.load(open(argv[argv.index("--mcp-config") + 1]))["mcpServers"]
+    server, entry = next(iter(conf.items()))
+    command, args = entry["command"], entry["args"]
+out = {"argv": argv, "cwd": os.getcwd(), "files": sorted(os.listdir(".")), "server": server}
+
+
+async def go():
+    from mcp import ClientSession, StdioServerParameters
+    from mcp.client.stdio import stdio_client
+    async with stdio_client(StdioServerParameters(command=command, args=args)) as (r, w):
+        async with ClientSession(r, w) as s:
+            await s.initialize()
+            out["tools"] = sorted(t.name for t in (await s.list_tools()).tools)
+            out["read_only"] = all(t.annotations.readOnlyHint for t in (await s.list_tools()).tools)
+            res = await s.call_tool("evaluate", {"policy": os.environ["FAKE_POLICY"]})
+            out["evaluate"] = json.loads(res.content[0].text)
+            bad = await s.call_tool("evaluate", {"policy": "(go goal"})
+            out["bad"] = [bad.isError, bad.content[0].text]
+            if "sketch" in out["tools"]:
+                res = await s.call_tool("sketch", {"sketch": os.environ["FAKE_SKETCH"], "max_size": 2})
+                out["sketch"] = json.loads(res.content[0].text) if not res.isError else res.content[0].text
+            print(json.dumps({"type": "result", "result": "My best policy is (goto cheese), score 1000"}),
+                  flush=True)
+            json.dump(out, open(os.environ["FAKE_AGENT_RECORD"], "w"))
+            if os.environ.get("FAKE_SLEEP"):
+                time.sleep(float(os.environ["FAKE_SLEEP"]))
+
+
+asyncio.run(go())
+'''
+
+
+def _fake_bin(tmp_path, monkeypatch, name):
+    import os
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir(exist_ok=True)
+    exe = bin_dir / name
+    exe.write_text(FAKE_AGENT.replace("PYTHON", sys.executable, 1))
+    exe.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    monkeypatch.setenv("FAKE_AGENT_RECORD", str(tmp_path / "record.json"))
+    monkeypatch.setenv("FAKE_POLICY", POLICY)
+    monkeypatch.setenv("FAKE_SKETCH", ROOT)
+    return exe
+
+
+def _cli_run(tmp_path, agent, mode, minutes="5", sleep=None, monkeypatch=None):
+    _fake_bin(tmp_path, monkeypatch, agent)
+    if sleep is not None:
+        monkeypatch.setenv("FAKE_SLEEP", str(sleep))
+    out = tmp_path / "run"
+    rc = main(["agent", GAME, "--agent", agent, "--mode", mode, "--minutes", minutes, "--seeds", "2",
+               "--out", str(out), "--quiet"])
+    record = json.loads((tmp_path / "record.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())
+    return rc, out, record, summary
+
+
+@pytest.mark.parametrize("agent, mode", [("codex", "coding"), ("claude", "sketching")])
+def test_cli_agent_command_line_workspace_and_the_tools_record(tmp_path, monkeypatch, agent, mode, capsys):
+    pytest.importorskip("mcp")
+    rc, out, rec, summary = _cli_run(tmp_path, agent, mode, monkeypatch=monkeypatch)
+    assert rc == 0
+    argv = rec["argv"]
+    ws = (out / "workspace").resolve()
+    # the workspace: the rules, the grammar, the DSL reference, the prompt, the report
+    assert rec["cwd"] == str(ws)
+    assert {"RULES.md", "GRAMMAR.md", "DSL.md", "PROMPT.md", "REPORT.md"} <= set(rec["files"])
+    assert "# ButtonCheese" in (ws / "RULES.md").read_text() and "maxDirection" in (ws / "DSL.md").read_text()
+    prompt = (ws / "PROMPT.md").read_text()
+    assert "MINIMUM" in prompt and "5 minutes" in prompt and ("sketch(" in prompt) == (mode == "sketching")
+    server = "beyond_grid"
+    if agent == "codex":
+        assert argv[1:4] == ["exec", "--json", "--skip-git-repo-check"] and argv[argv.index("--cd") + 1] == str(ws)
+        overrides = [argv[i + 1] for i, a in enumerate(argv) if a == "-c"]
+        assert f'mcp_servers.{server}.command={json.dumps(sys.executable)}' in overrides
+        args = json.loads(next(o for o in overrides if o.startswith(f"mcp_servers.{server}.args=")).split("=", 1)[1])
+        assert args[:3] == ["-m", "agent_tools.mcp_server", "--session"]
+        assert args[3] == str((out / "session").resolve())
+        assert f'mcp_servers.{server}.default_tools_approval_mode="approve"' in overrides
+        assert argv[-1] == prompt
+    else:
+        assert argv[1:3] == ["-p", prompt] and "--strict-mcp-config" in argv
+        assert argv[argv.index("--output-format") + 1] == "stream-json" and "--verbose" in argv
+        allowed = argv[argv.index("--allowedTools") + 1].split(",")
+        assert {f"mcp__{server}__{t}" for t in ("check", "evaluate", "sketch", "describe")} <= set(allowed)
+        conf = json.loads(open(argv[argv.index("--mcp-config") + 1]).read())["mcpServers"][server]
+        assert conf["command"] == sys.executable and conf["args"][1] == "agent_tools.mcp_server"
+    # the mode's tools, read-only; the game and seeds fixed by the session
+    want = ["check", "evaluate"] + (["describe", "sketch"] if mode == "sketching" else [])
+    assert rec["tools"] == sorted(want) and rec["read_only"]
+    tool = Tool()
+    seeds = list(tool.game(GAME).spec.eval_seeds[:2])
+    assert rec["evaluate"]["seeds"] == seeds
+    assert rec["evaluate"] == json.loads(json.dumps(tool.call("evaluate", {"game": GAME, "policy": POLICY,
+                                                                           "seeds": seeds})))
+    assert rec["bad"][0] and "policy:" in rec["bad"][1]
+    # the transcript is the agent's stdout; the result is the session's record, not the agent's claim
+    assert "score 1000" in (out / "transcript.jsonl").read_text()
+    log = [json.loads(line) for line in (out / "session" / "log.jsonl").read_text().splitlines()]
+    assert [r["method"] for r in log] == ["evaluate", "evaluate"] + (["sketch"] if mode == "sketching" else [])
+    assert [r["ok"] for r in log][:2] == [True, False] and all("time" in r and "t" in r for r in log)
+    tested = rec["sketch"]["tested"] if mode == "sketching" else 0
+    assert summary["tests"] == 1 + tested == log[-1]["tests"]
+    best_score = max([rec["evaluate"]["min"]] + [r["score"] for r in (rec.get("sketch") or {}).get("best", [])])
+    assert summary["score"] == best_score and summary["best"] != "(goto cheese)"
+    assert (out / "best.dsl").read_text().strip() == summary["best"]
+    disc = [json.loads(line) for line in (out / "session" / "discoveries.jsonl").read_text().splitlines()]
+    assert disc[0]["tests"] == 1 and disc[0]["via"] == "evaluate" and disc[-1]["policy"] == summary["best"]
+    t = summary["table"]
+    assert t["direct_evals"] == 1 and t["eval_attempts"] == 2
+    assert (t["search_attempts"], t["valid_searches"]) == ((1, 1) if mode == "sketching" else (0, 0))
+    assert summary["stopped"] == "agent exited" and summary["returncode"] == 0
+    assert "best (size" in capsys.readouterr().out
+
+
+def test_cli_agent_is_stopped_at_the_budget(tmp_path, monkeypatch):
+    pytest.importorskip("mcp")
+    import time
+    t0 = time.monotonic()
+    rc, out, rec, summary = _cli_run(tmp_path, "codex", "coding", minutes="0.3", sleep=600,
+                                     monkeypatch=monkeypatch)
+    took = time.monotonic() - t0
+    assert rc == 0 and summary["stopped"] == "time" and 18 <= took < 60
+    assert summary["returncode"] != 0 and summary["score"] == rec["evaluate"]["min"]
+    # the agent's process group and the MCP server it started are gone
+    pids = [json.loads(line)["pid"] for line in (out / "session" / "servers.jsonl").read_text().splitlines()]
+    assert pids and summary["servers_ended"] == pids
+    for pid in pids:
+        try:
+            state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[-1].split()[0]
+        except OSError:
+            continue
+        assert state in ("Z", "X")
+
+
+def test_cli_agent_missing_executable_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    p = subprocess.run([sys.executable, "-m", "beyond_grid_cli", "agent", GAME, "--agent", "claude",
+                        "--out", str(tmp_path / "a")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    assert p.stderr.strip() == "error: claude: not found on PATH (install it: npm install -g @anthropic-ai/claude-code)"

@@ -155,3 +155,99 @@ def test_subprocess_stdin_stdout():
     assert out[1]["result"]["ok"] is True
     assert out[2]["error"]["code"] == INVALID_PARAMS
     assert len(out[3]["result"]["scores"]) == 1
+
+
+# --- sessions and the tool-call table (agent_tools.session, agent_tools.accounting) -----------------------
+
+def test_session_refuses_after_the_budget_and_logs_it(tmp_path):
+    import time
+
+    from agent_tools.accounting import tool_call_table
+    from agent_tools.session import Session
+    from agent_tools.tool import RpcError
+    s = Session.create(tmp_path / "s", GAME, "sketching", minutes=1, seeds=2)
+    got = s.call("evaluate", {"policy": POLICY})
+    assert got["seeds"] == s.info["seeds"] and s.read()["tests"] == 1
+    with pytest.raises(RpcError, match="this session is on ButtonCheese"):
+        s.call("evaluate", {"game": "Chase", "policy": POLICY})
+    with pytest.raises(RpcError, match="unknown tool 'render'"):
+        s.call("render", {"policy": POLICY})
+    s.info["minutes"] = 0.5 / 60            # as if half a second had been the budget
+    time.sleep(0.6)
+    with pytest.raises(RpcError, match=r"Time \(0.00833333 minutes\) is up; nothing was run"):
+        s.call("evaluate", {"policy": "(goto cheese)"})
+    log = [json.loads(line) for line in (tmp_path / "s" / "log.jsonl").read_text().splitlines()]
+    assert [r["ok"] for r in log] == [True, False, False, False] and log[-1]["tests"] == 1
+    t = tool_call_table(tmp_path / "s")
+    assert (t["calls"], t["direct_evals"], t["refused"], t["errors"], t["tests"]) == (4, 1, 1, 2, 1)
+    assert t["best"]["policy"] == got["text"] and t["game"] == GAME and t["mode"] == "sketching"
+
+
+def _write_log(folder, calls, runner=False):
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / "log.jsonl", "w") as fh:
+        if runner:
+            fh.write(json.dumps({"kind": "start", "game": GAME}) + "\n")
+        for k, (method, params, ok, sketch) in enumerate(calls):
+            rec = {"t": k, "method": method, "ok": ok, "tests": k,
+                   "result": {"sketch": sketch} if ok and method == "sketch" else None}
+            rec.update({"kind": "call", "args": params} if runner else {"params": params})
+            fh.write(json.dumps(rec) + "\n")
+            if runner:
+                fh.write(json.dumps({"kind": "reply", "turn": k}) + "\n")
+
+
+CALLS = [("sketch", {"sketch": "(if HOLE (goto a) (goto b))", "max_size": 4}, True, "(if HOLE:bool (goto a) (goto b))"),
+         ("sketch", {"sketch": "(if HOLE (goto a) (goto b))", "max_size": 6}, True, "(if HOLE:bool (goto a) (goto b))"),
+         ("sketch", {"sketch": "(go HOLE)"}, True, "(go HOLE:vector)"),
+         ("sketch", {"sketch": "(if HOLE:bool (goto a) (goto b))", "max_size": 8}, True,
+          "(if HOLE:bool (goto a) (goto b))"),
+         ("sketch", {"sketch": "(go HOLE)", "max_size": 3}, True, "(go HOLE:vector)"),     # smaller: no increase
+         ("sketch", {"sketch": "(go HOLE"}, False, None),
+         ("evaluate", {"policy": "(goto a)"}, True, None), ("evaluate", {"policy": "(goto b)"}, True, None),
+         ("evaluate", {"policy": "(goto"}, False, None), ("check", {"policy": "(goto a)"}, True, None)]
+
+
+@pytest.mark.parametrize("runner", [False, True])
+def test_tool_call_table_counts_as_the_paper(tmp_path, runner):
+    from agent_tools.accounting import tool_call_table
+    _write_log(tmp_path / "run", CALLS, runner)
+    t = tool_call_table(tmp_path / "run")
+    assert (t["search_attempts"], t["valid_searches"], t["direct_evals"], t["distinct_sketches"]) == (6, 5, 2, 2)
+    assert (t["bound_increases"], t["bound_increases_immediate"]) == (2, 1)
+    assert (t["calls"], t["checks"], t["errors"], t["tests"]) == (10, 1, 2, 9)
+
+
+def test_accounting_command_and_agent_report(tmp_path, capsys):
+    from agent_tools.accounting import main as accounting_main
+    from beyond_grid_cli.main import main
+    _write_log(tmp_path / "a" / "session", CALLS)
+    _write_log(tmp_path / "b", CALLS[:3])
+    assert accounting_main([str(tmp_path / "a"), str(tmp_path / "b")]) == 0
+    text = capsys.readouterr().out
+    rows = {line.split("  ")[0]: line.split() for line in text.splitlines()[1:]}
+    assert rows["Search attempts"][-3:] == ["6", "3", "9"] and rows["Distinct sketches"][-3:] == ["2", "2", "4"]
+    assert rows["Bound increases (imm.)"][-6:] == ["2", "(1)", "1", "(1)", "3", "(2)"]
+    assert main(["agent", "--report", str(tmp_path / "b")]) == 0
+    assert "Valid searches" in capsys.readouterr().out
+    assert main(["agent", "--report", str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no log.jsonl" in err[0]
+
+
+def test_json_rpc_tool_on_a_session(tmp_path):
+    from agent_tools.session import Session
+    Session.create(tmp_path / "s", GAME, "coding", minutes=5, seeds=2)
+    reqs = [{"jsonrpc": "2.0", "id": 1, "method": "evaluate", "params": {"policy": POLICY}},
+            {"jsonrpc": "2.0", "id": 2, "method": "sketch", "params": {"sketch": ROOT}},
+            {"jsonrpc": "2.0", "id": 3, "method": "evaluate", "params": {"policy": POLICY, "seeds": 3}}]
+    p = subprocess.run([sys.executable, "-m", "agent_tools.tool", "--session", str(tmp_path / "s")],
+                       input="".join(json.dumps(r) + "\n" for r in reqs), capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    outs = [json.loads(line) for line in p.stdout.splitlines()]
+    assert len(outs) == 3 and outs[0]["result"]["seeds"] == list(Game(load_game_spec(GAME)).spec.eval_seeds[:2])
+    assert "unknown tool 'sketch'" in outs[1]["error"]["message"]
+    assert "fixes the seeds" in outs[2]["error"]["message"]
+    info = json.loads((tmp_path / "s" / "session.json").read_text())
+    assert info["calls"] == 3 and info["tests"] == 1 and info["best"]["score"] == outs[0]["result"]["min"]

@@ -81,3 +81,59 @@ def test_errors_are_tool_errors_with_one_line(calls):
     line = tool.handle_line(json.dumps({"jsonrpc": "2.0", "id": 1, "method": "check",
                                         "params": {"game": GAME, "policy": "(reward 1)"}}))
     assert calls["effect"].content[0].text == json.loads(line)["error"]["message"]
+
+
+# --- a session's server (python -m agent_tools.mcp_server --session DIR) ---------------------------------
+
+GOOD = "(if n (go (from button)) (if (< constant (distance self cheese)) (goto button) (goto cheese)))"
+
+
+def _session_server_calls(folder):
+    async def go():
+        params = StdioServerParameters(command=sys.executable,
+                                       args=["-m", "agent_tools.mcp_server", "--session", str(folder)])
+        out = {}
+        async with stdio_client(params) as (read, write):
+            async with ClientSession(read, write) as session:
+                with anyio.fail_after(120):
+                    await session.initialize()
+                    out["tools"] = await session.list_tools()
+                    out["evaluate"] = await session.call_tool("evaluate", {"policy": GOOD})
+                    out["worse"] = await session.call_tool("evaluate", {"policy": POLICY})
+                    out["sketch"] = await session.call_tool("sketch", {"sketch": "(go HOLE)"})
+        return out
+    return anyio.run(go)
+
+
+def test_session_server_fixes_game_and_seeds_logs_counts_and_records_the_best(tmp_path):
+    from agent_tools.session import Session
+    s = Session.create(tmp_path / "s", GAME, "coding", minutes=5, seeds=2)
+    calls = _session_server_calls(tmp_path / "s")
+    tools = {t.name: t for t in calls["tools"].tools}
+    assert set(tools) == {"check", "evaluate"}
+    assert set(tools["evaluate"].inputSchema["properties"]) == {"policy"}
+    assert all(t.annotations.readOnlyHint for t in tools.values())
+    got = _json(calls["evaluate"])
+    want = Tool().call("evaluate", {"game": GAME, "policy": GOOD, "seeds": s.info["seeds"]})
+    assert got == json.loads(json.dumps(want))
+    worse = _json(calls["worse"])
+    assert calls["sketch"].isError            # coding mode: no sketch tool
+    info = json.loads((tmp_path / "s" / "session.json").read_text())
+    assert info["tests"] == 2 and info["calls"] == 2
+    assert info["best"]["policy"] == got["text"] and info["best"]["score"] == got["min"] > worse["min"]
+    log = [json.loads(line) for line in (tmp_path / "s" / "log.jsonl").read_text().splitlines()]
+    assert [(r["method"], r["params"], r["tests"]) for r in log] == [
+        ("evaluate", {"policy": GOOD}, 1), ("evaluate", {"policy": POLICY}, 2)]
+    disc = [json.loads(line) for line in (tmp_path / "s" / "discoveries.jsonl").read_text().splitlines()]
+    assert len(disc) == 1 and disc[0]["tests"] == 1 and disc[0]["scores"] == got["scores"]
+    pids = [json.loads(line)["pid"] for line in (tmp_path / "s" / "servers.jsonl").read_text().splitlines()]
+    assert len(pids) == 1 and log[0]["pid"] == pids[0]
+
+
+def test_session_server_without_a_session_is_one_line(tmp_path):
+    import subprocess
+    p = subprocess.run([sys.executable, "-m", "agent_tools.mcp_server", "--session", str(tmp_path / "none")],
+                       capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert p.returncode == 2 and p.stdout == ""
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no session here" in lines[0]

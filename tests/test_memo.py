@@ -146,7 +146,7 @@ def test_plan_actions_are_the_compiled_actions_bit_for_bit():
         except Exception:       # noqa: BLE001 - a leaf that raises: the memo gives up on it
             continue
         for j in range(node.n):
-            rp.show(node.snaps[j], int(node.obj[j]))
+            rp.show(node, j, int(node.obj[j]))
             act = fn(rp, int(node.obj[j]), ()) or (0, False, 0.0, 0.0)
             assert (int(bnf[j]), bool(use[j]), _bits(ax[j]), _bits(ay[j])) == \
                 (int(act[0]), bool(act[1]), _bits(act[2]), _bits(act[3])), (dsl.to_text(prog), j)
@@ -181,12 +181,12 @@ def _search(source: str, file: str, memo_mb: float, workers: int = 0, backend: s
     return search(spec, cfg, game_factory=game_from_source)
 
 
-def _same_search(a, b):
+def _same_search(a, b, counts=("tested", "candidates", "cut", "rollouts", "frames", "errors")):
     assert a.best.program == b.best.program
     assert a.best.scores == b.best.scores
     assert [(d.program, d.score, d.index) for d in a.discoveries] == \
         [(d.program, d.score, d.index) for d in b.discoveries]
-    for k in ("tested", "candidates", "cut", "rollouts", "frames", "errors"):
+    for k in counts:
         assert a.counters[k] == b.counters[k], k
     assert a.by_length == b.by_length
 
@@ -214,7 +214,8 @@ def test_search_memo_same_with_workers():
     src = _small("MouseCats", 300)
     plain = _search(src, "mousecats.yaml", 0.0)
     forked = _search(src, "mousecats.yaml", 512.0, workers=2)
-    _same_search(plain, forked)
+    # with two workers the seed orders, and so the rollouts, depend on timing (docs/search.md)
+    _same_search(plain, forked, counts=("tested", "candidates", "errors"))
 
 
 def test_memo_counters_in_history(tmp_path):
