@@ -84,7 +84,9 @@ def same_work(spec, candidates: int, workers: int) -> dict:
         rm.best is not None and rp.best is not None and rm.best.program == rp.best.program
         and rm.best.scores == rp.best.scores and rm.counters["tested"] == rp.counters["tested"]
         and rm.counters["rollouts"] == rp.counters["rollouts"])
+    cm, cp = rm.counters["cpu_s"], rp.counters["cpu_s"]
     return {"t_memo": tm, "t_plain": tp, "ratio": tp / tm, "same": same, "n": rp.counters["tested"],
+            "cpu_memo": cm, "cpu_plain": cp, "cpu_ratio": cp / max(1e-9, cm),
             "sim_share": rm.counters["frames_simulated"] / max(1, rp.counters["frames_simulated"])}
 
 
@@ -137,16 +139,17 @@ def main(argv=None) -> int:
         if "work" in row:
             w = row["work"]
             print(f"  same {w['n']} candidates: {w['t_plain']:.1f} s without, {w['t_memo']:.1f} s with the memo "
-                  f"({w['ratio']:.2f}x; {100 * w['sim_share']:.0f}% of the frames simulated); "
+                  f"({w['ratio']:.2f}x wall; worker CPU {w['cpu_plain']:.1f} s vs {w['cpu_memo']:.1f} s, "
+                  f"{w['cpu_ratio']:.2f}x; {100 * w['sim_share']:.0f}% of the frames simulated); "
                   f"same results: {'yes' if w['same'] else 'NO'}", flush=True)
     print("\nsummary (tests per core-second)")
     print(f"{'game':16s} {'memo':>8s} {'no memo':>8s} {'ratio':>6s} {'hit rate':>8s} {'sim/test':>9s} "
-          f"{'same-work':>9s} {'same':>5s}")
+          f"{'work CPU':>9s} {'same':>5s}")
     for r in rows:
         w = r.get("work", {})
         print(f"{r['game']:16s} {r['memo']['tests_per_core_s']:8.2f} {r['plain']['tests_per_core_s']:8.2f} "
               f"{r['ratio']:6.2f} {r['memo']['hit_rate']:8.2f} {r['memo']['simulated_per_test']:9.0f} "
-              f"{w.get('ratio', float('nan')):9.2f} {('yes' if w.get('same') else 'NO') if w else '-':>5s}")
+              f"{w.get('cpu_ratio', float('nan')):9.2f} {('yes' if w.get('same') else 'NO') if w else '-':>5s}")
     med = statistics.median(r["memo"]["tests_per_core_s"] for r in rows)
     print(f"median tests per core-second with the memo: {med:.2f} (goal {PAPER_TESTS_PER_CORE_S:.0f}); "
           f"median ratio {statistics.median(r['ratio'] for r in rows):.2f}x (goal 10x where behaviours repeat)")

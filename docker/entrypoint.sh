@@ -1,0 +1,13 @@
+#!/bin/sh
+# The image's entry point: `beyond-grid ARGS...`, except `demo` (the default
+# command), which is `make demo`'s two steps: search MouseCats for
+# ${MINUTES:-2} minutes, then render the program it found.
+set -e
+if [ "$#" -eq 0 ] || [ "$1" = "demo" ]; then
+    out="${OUT:-out}"
+    beyond-grid search MouseCats --minutes "${MINUTES:-2}" --out "$out/search/mousecats"
+    beyond-grid render MouseCats --policy "@$out/search/mousecats/best.dsl" -o "$out/mousecats.gif"
+    echo "the program: $out/search/mousecats/best.dsl; pictures: $out/search/mousecats/best.png, progress.png, $out/mousecats.gif"
+    exit 0
+fi
+exec beyond-grid "$@"

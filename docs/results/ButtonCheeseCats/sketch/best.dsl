@@ -1,0 +1,1 @@
+(if (< constant (distance self cheese)) (go (maxDirection (* (rundist #0 Cat) (alignment #0 (from cat))))) (goto cheese))

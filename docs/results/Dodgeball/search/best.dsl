@@ -1,0 +1,1 @@
+(if targetAhead use (goto ball))

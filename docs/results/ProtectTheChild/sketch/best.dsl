@@ -1,0 +1,1 @@
+(if empty (goto sweet) (if (< (distance child sweet) (distance child self)) use (go (- (right (to sweet)) (to sweet)))))
