@@ -5,9 +5,12 @@ section 7).
 1. OUT/workspace/ is the agent's folder: RULES.md (`beyond-grid describe`),
    GRAMMAR.md (the game's constructs, sensors and names), DSL.md (the
    language reference, docs/dsl.md), PROMPT.md (the prompt it is given),
-   REPORT.md (the one file it may edit);
+   REPORT.md (its notes). The CLI agents' own sandboxes let them run shell
+   commands in that folder; a policy scored that way (not through the
+   tools) is neither counted nor kept;
 2. OUT/session/ is a tool session (agent_tools.session) whose clock starts
-   when the agent does; the agent reaches it through a per-run MCP server,
+   when the session is made, just before the workspace is written and the
+   agent started; the agent reaches it through a per-run MCP server,
    `python -m agent_tools.mcp_server --session OUT/session`, configured on
    the command line only (the user's own config is not touched):
    * Codex: `codex exec --json --skip-git-repo-check --cd OUT/workspace
@@ -203,6 +206,12 @@ class CliAgentRun:
             print(msg, file=sys.stderr, flush=True)
 
     def run(self) -> dict:
+        try:
+            return self._run()
+        except OSError as exc:      # an unwritable --out, a full disk: one line, no traceback
+            raise AgentError(f"{self.out}: {exc.strerror or exc}") from None
+
+    def _run(self) -> dict:
         name = self.executable or self.agent
         exe = shutil.which(name)
         if exe is None:
@@ -278,8 +287,10 @@ class CliAgentRun:
     def _progress(self, session: Session, shown: int) -> int:
         found = read_jsonl(session.dir / DISCOVERIES_FILE)
         for b in found[shown:]:
-            self.say(f"[{b.get('t', 0):6.0f}s] best {b['score']:g} (size {b['size']}, {b['via']}, "
-                     f"{b['tests']} tests): {b['policy']}")
+            score = b.get("score")
+            shown_score = "-" if score is None else format(score, "g")
+            self.say(f"[{b.get('t', 0):6.0f}s] best {shown_score} (size {b.get('size')}, {b.get('via')}, "
+                     f"{b.get('tests')} tests): {b.get('policy')}")
         return max(shown, len(found))
 
 

@@ -40,6 +40,7 @@ import numpy as np
 
 from beyond_grid import movement as mv
 from beyond_grid.engine import NONE, Sim
+from dsl.errors import DslError
 from dsl.frames import NotPlannable, frame_plan, nbytes, pack
 from dsl.types import Type
 
@@ -109,6 +110,7 @@ class _Recorder(Sim):
         self.offs: list = []           # per call: where its floats start in `flat`
         self.meta: list = []           # per call: (ints, derived tuples, the caller's storage, surface)
         self._ints: Any = None
+        self.extra_bytes = 0           # what the per-call metadata holds beyond its references
         self._surface = state.surface.copy()
         self._dirty = False
         self.T_player = game.T[game.player_index]
@@ -147,13 +149,17 @@ class _Recorder(Sim):
             if self._dirty:
                 self._surface = self.state.surface.copy()
                 self._dirty = False
+                self.extra_bytes += self._surface.nbytes + 112
             key = (self.TPL, self.ALIVE, self.EQ, self.HOLD)
             if self._ints is None or self._ints != key:
                 self._ints = tuple(list(x) for x in key)
+                self.extra_bytes += 4 * (56 + 8 * len(self.TPL)) + 64
                 self._derived = (self._objs, self._of, self._blockers, self._colliders)
             elif self._derived[0] is not self._objs:
                 self._derived = (self._objs, self._of, self._blockers, self._colliders)
             st = self.storage[o]
+            if st is not None:
+                self.extra_bytes += 40 + 8 * len(st)
             offs.append(len(flat))
             flat.extend(self.X)
             flat.extend(self.Y)
@@ -187,13 +193,15 @@ class _Recorder(Sim):
         node.meta = self.meta
         node.score = self.state.score
         node.end_frame = self.state.frame
-        node.nbytes = _node_bytes(node)
+        node.nbytes = _node_bytes(node) + self.extra_bytes
 
 
 def _node_bytes(node: _Node) -> int:
-    b = 11 * 8 * node.n + node.flat.nbytes + 120 * node.n + 400
+    # per call: 10 numbers, its floats, a row of `meta` (a tuple and its list slot)
+    b = 10 * 8 * node.n + node.flat.nbytes + 80 * node.n + 400
     for _f, _c, st in node.ckpts:
-        b += st._f.nbytes + st._i.nbytes + st.contact.nbytes + st.surface.nbytes + 400
+        b += (st._f.nbytes + st._i.nbytes + st.contact.nbytes + st.surface.nbytes + 1200
+              + sum(0 if v is None else 64 + 8 * len(v) for v in st.storage))
     return b
 
 
@@ -410,6 +418,10 @@ def _chunk_of(i: int) -> int:
     return bisect.bisect_right(_BOUNDS, i) - 1
 
 
+def _cache_bytes(node: _Node) -> int:
+    return sum(nbytes(v) for v in node.cache.values())
+
+
 def _same(a: float, b: float) -> bool:
     return np.float64(a).view(_I64) == np.float64(b).view(_I64)
 
@@ -484,6 +496,7 @@ class TrajectoryMemo:
         self.clock = 0
         self.nodes: list[_Node] = []
         self.evicted = 0
+        self.fallbacks = 0      # candidates the memo gave up on (raised while checked or simulated)
         T = game.T[game.player_index] if game.player_index >= 0 else None
         self.T = T
         self.env = game.spec.player_template.env(effects=False)
@@ -494,7 +507,7 @@ class TrajectoryMemo:
         if got is False:
             try:
                 got = frame_plan(policy.node, self.env, Type.ACTION) if policy.node is not None else None
-            except NotPlannable:
+            except (NotPlannable, DslError, RecursionError):    # its plain rollout will tell
                 got = None
             if len(self.plans) >= 4096:
                 self.plans.clear()
@@ -514,6 +527,7 @@ class TrajectoryMemo:
         try:
             got = sm.run(plan, policy.fn, self.T, self.frames)
         except Exception:   # noqa: BLE001 - a program that raises: its plain rollout says what
+            self.fallbacks += 1
             return None
         self.evict()
         return got
@@ -522,22 +536,26 @@ class TrajectoryMemo:
         self.bytes += b
 
     def evict(self) -> None:
+        """Down to 3/4 of the budget: the leaf values of the least recently
+        used nodes first (cheap to recompute), then the least recently used
+        nodes without branches."""
         if self.bytes <= self.max_bytes:
             return
-        # leaf values first (cheap to recompute), then least recently used childless nodes
-        for node in self.nodes:
-            for v in node.cache.values():
-                self.bytes -= nbytes(v)
-            node.cache.clear()
-        if self.bytes <= self.max_bytes:
-            return
+        low = 0.75 * self.max_bytes
+        for node in sorted(self.nodes, key=lambda x: x.used):
+            if self.bytes <= low:
+                return
+            if node.cache:
+                self.bytes -= _cache_bytes(node)
+                node.cache.clear()
         live = sorted((x for x in self.nodes if x.alive and not any(x.children.values())),
                       key=lambda x: x.used)
         for x in live:
-            if self.bytes <= 0.75 * self.max_bytes:
+            if self.bytes <= low:
                 break
             x.alive = False
-            self.bytes -= x.nbytes
+            self.bytes -= x.nbytes + _cache_bytes(x)
+            x.cache.clear()
             self.evicted += 1
             if x.parent is None:
                 for sm in self.seeds.values():
@@ -552,7 +570,8 @@ class TrajectoryMemo:
         self.nodes = [x for x in self.nodes if x.alive]
 
     def stats(self) -> dict:
-        return {"bytes": self.bytes, "nodes": len(self.nodes), "evicted": self.evicted}
+        return {"bytes": self.bytes, "nodes": len(self.nodes), "evicted": self.evicted,
+                "fallbacks": self.fallbacks}
 
 
 __all__ = ["MemoResult", "TrajectoryMemo", "NONE"]

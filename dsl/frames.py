@@ -232,6 +232,9 @@ def pack(values: list, t: Type):
     if t is Type.BOOL:
         return np.array([bool(v) for v in values], dtype=bool)
     if t is Type.FLOAT:
+        if any(type(v) is not float for v in values) and \
+                any(not isinstance(v, (float, int, np.floating)) or isinstance(v, bool) for v in values):
+            raise NotPlannable("a float leaf gave something else")    # the scalar code would raise
         return np.array(values, dtype=float)
     if t in (Type.OBJECT, Type.TEMPLATE):
         return np.array(values, dtype=np.int64)

@@ -234,11 +234,14 @@ class AutoSketch(Search):
             try:
                 node = parse(ref, origin=f"{self.spec.name}: policies.reference")
                 text, size = to_text(node), node.size
-                orig = policies.get("original") if cfg.baseline else None
-                if orig and to_text(parse(orig)) == text:
-                    text = None             # the baseline already scores it
             except DslError:
                 text = None
+            orig = policies.get("original") if cfg.baseline else None
+            try:
+                if text is not None and orig and to_text(parse(orig)) == text:
+                    text = None             # the baseline already scores it
+            except DslError:                # a bad original: the baseline says so; the reference stands
+                pass
             if text is not None:
                 seen.add(text)
                 self._segment(index, "reference")

@@ -71,7 +71,9 @@ def test_phases_records_and_the_best(spec, first):
     # the reference policy first, then 8 plain candidates, then the sketches
     assert res.plain_tested == 1 + AUTO["plain_candidates"]
     assert res.sketches[0]["first"] == res.plain_tested
-    assert all(0 < s["candidates"] <= AUTO["sketch_candidates"] for s in res.sketches)
+    # a sketch may bring nothing new (every fragment already scored or pruned), not more than its cap
+    assert all(0 <= s["candidates"] <= AUTO["sketch_candidates"] for s in res.sketches)
+    assert sum(s["candidates"] > 0 for s in res.sketches) >= 2
     assert res.tested == res.plain_tested + sum(s["candidates"] for s in res.sketches)
     events = [r["event"] for r in recs]
     assert events[0] == "start" and events[-1] == "end" and events.count("sketch") == AUTO["max_sketches"]

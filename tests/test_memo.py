@@ -235,3 +235,31 @@ def test_memo_counters_in_history(tmp_path):
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert summ["counters"]["memo_hits"] >= 1
     assert not math.isnan(float(end["frames_simulated_per_test"]))
+
+
+def test_memo_long_episodes_cross_blocks_and_checkpoints():
+    """Checks across every block (up to 1024 calls each) of 2600-call
+    trajectories, and divergences hundreds of calls (several checkpoints)
+    in, against plain rollouts."""
+    from beyond_grid.memo import CHECKPOINT
+    g = _game("ButtonCheese")
+    frames = 2600
+    memo = TrajectoryMemo(g, 512.0, frames=frames)
+    ref = g.spec.policies["reference"]
+    programs = [ref, f"(if (< constant constant) (goto cheese) {ref})",
+                "(if (== none cheese) (goto button) (goto cheese))",
+                f"(if (< (distance self button) 0.05) (goto cheese) {ref})",
+                f"(if (< (distance self cheese) 0.05) (go (dir self)) {ref})",
+                f"(if (< (distance self cheese) 0.04) (go (dir self)) {ref})",     # follows the branch above
+                "(if (== none cheese) (goto button) (if n (goto cheese) (goto cheese)))"]
+    late = hits = 0
+    for text in programs:
+        pol = g.compile(text)
+        for seed in g.spec.seeds[:2]:
+            got = memo.run(seed, pol)
+            plain = g.episode(seed, pol, frames=frames).run()
+            assert got is not None and _bits(got.score) == _bits(plain), text
+            late += got.checked > 5 * CHECKPOINT and got.simulated > 0
+            hits += got.hit and got.checked >= frames
+    assert late >= 1 and hits >= 2
+    g.close()
