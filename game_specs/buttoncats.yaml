@@ -62,7 +62,8 @@ setup:
   - "(position (create Mouse) (uniform -4.5 -1.0) (uniform -4.5 4.5))"
   - "(for 5 (position (create Cat) (uniform 1.0 4.5) (uniform -4.5 4.5)))"
 policies:
-  reference: "(if n (if (< constant (distance self cat)) (goto cat) (go (left (maxDirection (raydist (left (- (dir cat) #0))))))) (go (maxDirection (* (raydist #0) (* (rundist #0 Cat) (alignment #0 (- (to cat) (from button))))))))"
+  # when a cat could intercept on the way to the button, run where cats take longest to catch it, away from the nearest; else bump the button, backing off after each touch
+  reference: "(if (< (rundist (to button) Cat) 3) (go (maxDirection (* (rundist #0 Cat) (alignment #0 (from cat))))) (if n (go (from button)) (goto button)))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

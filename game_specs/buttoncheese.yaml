@@ -47,9 +47,8 @@ setup:
   - "(create Mouse)"
   - "(create Button)"
 policies:
-  # provisional: the file's active policy is a placeholder; this is the longest of its
-  # commented-out ones (the lead re-picks once the engine scores them)
-  reference: "(if n (if (< constant (raydist (right (dir self)))) (go (- (right (dir self)) (to button))) (go (left (to cheese)))) (if (< constant (distance self cheese)) (goto button) (goto cheese)))"
+  # on the button, step off it (straight away, or along the wall on the side with more room); else eat a cheese within 3.5, or go press the button again
+  reference: "(if n (if (< 0.5 (raydist (from button))) (go (from button)) (if (< (raydist (left (from button))) (raydist (right (from button)))) (go (right (from button))) (go (left (from button))))) (if (< (distance self cheese) 3.5) (goto cheese) (goto button)))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(if (== none cheese) (goto button) (goto cheese))"

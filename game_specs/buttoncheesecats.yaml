@@ -77,7 +77,8 @@ setup:
   - "(position (create Mouse) 1 0)"
   - "(for 2 (position (create Cat) (* 4 randomDirection)))"
 policies:
-  reference: "(if (< constant (distance self cheese)) (if n (go (dir cat)) (go (maxDirection (rundist #0 Cat)))) (goto cheese))"
+  # eat a cheese within 2.5; otherwise run where cats take longest to intercept, away from the nearest cat (cats bumping the button make the cheese)
+  reference: "(if (< constant (distance self cheese)) (go (maxDirection (* (rundist #0 Cat) (alignment #0 (from cat))))) (goto cheese))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

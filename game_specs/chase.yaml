@@ -39,7 +39,8 @@ setup:
   - "(create Button)"
   - "(create Robot)"
 policies:
-  reference: "(if (< (raydist (to goal)) (x2 (raydist (dir self)))) (go (- (dir goal) (to goal))) (if (< constant (raydist (dir self))) (go (- (dir goal) (dir self))) (goto goal)))"
+  # with more than 2.5 of room ahead, run along the target's heading so it bumps into the robot; nearer a wall, cut toward it, leaning along its heading
+  reference: "(if (< constant (raydist (dir self))) (go (dir goal)) (go (+ (dir goal) (to goal))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

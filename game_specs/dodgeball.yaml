@@ -56,7 +56,8 @@ setup:
   - "(create Citizen)"
   - "(create Thrower)"
 policies:
-  reference: "(if (aligned (to target) (to ball)) (if (< (x2 constant) (distance target ball)) (if targetAhead (go (left (- (to target) (dir self)))) use) (goto ball)) (if (< constant (distance target ball)) (if targetAhead use (goto target)) (go (- (left (to ball)) (from ball)))))"
+  # fetch the free ball; holding it, head for where the citizen is going and throw when it is first ahead within 2
+  reference: "(if (== none ball) (if (and targetAhead (< (distance self target) 2)) use (go (+ (to target) (dir target)))) (go (to ball)))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(if (== none ball) use (go (to ball)))"

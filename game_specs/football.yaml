@@ -132,6 +132,7 @@ setup:
   - "(foreach PlayerA (position #0 (uniform -13 -1) (uniform -10 10)))"
   - "(foreach PlayerB (position #0 (uniform 1 13) (uniform -10 10)))"
 policies:
-  reference: "(if empty (if (< (distance self home) 3) (goto ball) (goto home)) (if goalAhead use (goto goal)))"
+  # defend: empty-handed, wait in the own goal and rush the loose ball once it is within 5 of it; carrying, run at the goal to attack and shoot when it is ahead
+  reference: "(if empty (if (< (distance ball home) 5) (goto ball) (goto home)) (if goalAhead use (goto goal)))"
   trivial: "(go (dir self))"
   original_alternatives: []

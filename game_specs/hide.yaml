@@ -51,7 +51,8 @@ setup:
   - "(create Citizen)"
   - "(create Ghost)"
 policies:
-  reference: "(if (< constant (x2 (raydist (left (- (dir self) (to citizen)))))) (go (- (maxDirection (* (gap #0) (raydist (left (- #0 (dir self)))))) (from citizen))) (go (- (maxDirection (* (gap #0) (raydist (left (- (dir self) #0))))) (from citizen))))"
+  # hidden, drift toward depth edges near the heading; seen, go to the depth edge with the most room
+  reference: "(if (== none citizen) (go (maxDirection (* (gap #0) (alignment #0 (dir self))))) (go (maxDirection (* (gap #0) (raydist #0)))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

@@ -35,7 +35,8 @@ templates:
 setup:
   - "(create Robot)"
 policies:
-  reference: "(if (tile (maxDirection (raydist #0))) (go (left (- (maxDirection (* (raydist #0) (alignment #0 (left (dir self))))) (dir self)))) (if (tile (dir self)) (go (dir self)) (go (maxDirection (raydist #0)))))"
+  # at a wall, turn toward the most room; with mowed grass ahead, turn to an unmowed side (left first), or to the most room if both are mowed; else drive straight
+  reference: "(if (< (raydist (dir self)) 0.2) (go (+ (maxDirection (raydist #0)) (left (dir self)))) (if (tile (dir self)) (if (tile (left (dir self))) (if (tile (right (dir self))) (go (maxDirection (raydist #0))) (go (right (dir self)))) (go (left (dir self)))) (go (dir self))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

@@ -57,7 +57,8 @@ setup:
   - "(position (create Mouse) 0 0)"
   - "(for 12 (position (create Cat) (* 4.0 randomDirection)))"
 policies:
-  reference: "(if (< constant (rundist (dir self) Cat)) (go (- (left (maxDirection (rundist #0 Cat))) (maxDirection (raydist (left (- (dir cat) #0)))))) (if (< (raydist (dir self)) (x2 (raydist (to cat)))) (if (< constant (rundist (to cat) Cat)) (goto cat) (go (maxDirection (rundist #0 Cat)))) (go (dir self))))"
+  # keep running straight while no cat can intercept within 2.5; otherwise turn the way cats take longest to intercept, away from the nearest cat
+  reference: "(if (< constant (rundist (dir self) Cat)) (go (dir self)) (go (maxDirection (* (rundist #0 Cat) (alignment #0 (from cat))))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

@@ -60,7 +60,8 @@ setup:
   - "(for 10 (position (create Cat) (* 4 randomDirection)))"
   - "(create Cheese)"
 policies:
-  reference: "(if (< (rundist (dir self) Cat) (rundist (to cheese) Cheese)) (if (< constant (x2 (raydist (to cat)))) (go (maxDirection (rundist #0 Cat))) (go (from cheese))) (if (< constant (raydist (from cheese))) (goto cheese) (go (- (maxDirection (raydist #0)) (to cheese)))))"
+  # go for the cheese when cats cannot intercept before it is reached; otherwise run the way cats take longest to intercept
+  reference: "(if (< (rundist (to cheese) Cat) (distance self cheese)) (go (maxDirection (rundist #0 Cat))) (go (to cheese)))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

@@ -44,8 +44,8 @@ setup:
   - "(create Cheese)"
   - "(create Robot)"
 policies:
-  # provisional: the file's active policy is a placeholder; this is its commented-out one
-  reference: "(if (< constant (x2 (raydist (dir self)))) (goto goal) (if (< (distance self goal) (x2 (raydist (to goal)))) (goto goal) (go (maxDirection (* (raydist #0) (* (alignment #0 (to goal)) (alignment #0 (- (right (to goal)) (from goal)))))))))"
+  # seeing the goal, go to it; facing a wall, turn left; else take the open direction best aligned with the goal
+  reference: "(if s (goto goal) (if (< (raydist (dir self)) 0.5) (go (left (dir self))) (go (maxDirection (* (raydist #0) (alignment #0 (to goal)))))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(if (< constant (x2 (raydist (dir self)))) (goto goal) (if (< (distance self goal) (x2 (raydist (to goal)))) (goto goal) (go (maxDirection (* (raydist #0) (* (alignment #0 (to goal)) (alignment #0 (- (right (to goal)) (from goal)))))))))"

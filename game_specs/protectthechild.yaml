@@ -57,9 +57,8 @@ setup:
   - "(create Parent)"
   - "(for 10 (create Sweet))"
 policies:
-  # provisional: the file's active policy is a placeholder; this is the first of its
-  # commented-out ones (the lead re-picks once the engine scores them)
-  reference: "(if empty (goto sweet) (if (< (distance self child) (distance child sweet)) (if (< (distance self sweet) (distance child sweet)) (go (from sweet)) (go (right (to sweet)))) use))"
+  # fetch the sweet nearest the child; carrying it, veer round and away from the child's next sweet, and drop it once that sweet is nearer the child than the parent
+  reference: "(if empty (goto sweet) (if (< (distance child sweet) (distance child self)) use (go (- (right (to sweet)) (to sweet)))))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(if empty (goto sweet) (if (< (distance self child) (distance child sweet)) (if (< (distance self sweet) (distance child sweet)) (go (from sweet)) (go (right (to sweet)))) use))"

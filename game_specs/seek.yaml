@@ -47,7 +47,8 @@ setup:
   - "(create Cheese)"
   - "(create Robot)"
 policies:
-  reference: "(if (tile (to goal)) (go (- (maxDirection (gap #0)) (maxDirection (* (raydist #0) (gap (left (- (to goal) #0))))))) (goto goal))"
+  # a goal in sight: go to it; visited ground just ahead: turn toward a depth edge, leaning left; else keep to open ground near the heading
+  reference: "(if (== none goal) (if (tile (dir self)) (go (+ (maxDirection (gap #0)) (left (dir self)))) (go (maxDirection (* (raydist #0) (alignment #0 (dir self)))))) (goto goal))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"

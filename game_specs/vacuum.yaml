@@ -36,6 +36,7 @@ templates:
 setup:
   - "(create Robot)"
 policies:
+  # still the original file's policy (none of ours beats it yet): with over 5 tiles of room ahead, veer left off the most open cross-direction; nearer a wall, turn to the open direction most to the left that keeps room on its right
   reference: "(if (< (x2 constant) (raydist (dir self))) (go (- (left (dir self)) (maxDirection (* (raydist (left (- #0 (dir self)))) (raydist (left (- (dir self) #0))))))) (go (- (maxDirection (* (raydist #0) (* (alignment #0 (left (dir self))) (raydist (left (- (dir self) #0)))))) (dir self))))"
   trivial: "(go (dir self))"
   original_alternatives:
