@@ -215,22 +215,9 @@ def _effect_heading(hx, hy, ax, ay, T):
 class _Replay(Sim):
     """The recorded world at one call, as a Runtime for a leaf's compiled code."""
 
-    def __init__(self, game, state):     # noqa: D107 - a bare Sim over a state stub
-        self.game = game
-        self.width = game.width
-        self.height = game.height
-        self.half_w = 0.5 * game.width
-        self.half_h = 0.5 * game.height
-        self.T = game.T
-        self.policy = None
-        self.trace = None
-        self._events = None
-        self._actions = None
-        self.died = False
-        self.state = state
-        self.world = state.world
+    def __init__(self, game, state):
+        super().__init__(game, state)       # a Sim over the seed's initial state; show() replaces its view
         self.storage = [None] * len(state.storage)
-        self._cache = {}
         self._me = -1
 
     def show(self, node: _Node, j: int, me: int) -> None:
