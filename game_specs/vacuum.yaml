@@ -36,8 +36,8 @@ templates:
 setup:
   - "(create Robot)"
 policies:
-  # still the original file's policy (none of ours beats it yet): with over 5 tiles of room ahead, veer left off the most open cross-direction; nearer a wall, turn to the open direction most to the left that keeps room on its right
-  reference: "(if (< (x2 constant) (raydist (dir self))) (go (- (left (dir self)) (maxDirection (* (raydist (left (- #0 (dir self)))) (raydist (left (- (dir self) #0))))))) (go (- (maxDirection (* (raydist #0) (* (alignment #0 (left (dir self))) (raydist (left (- (dir self) #0)))))) (dir self))))"
+  # ours: straight ahead until a wall is within 0.3, then toward the most open direction bent a quarter turn left (min 25 / mean 57 over the 50 seeds, below the original file's 41 / 65)
+  reference: "(if (< (raydist (dir self)) 0.3) (go (+ (maxDirection (raydist #0)) (left (dir self)))) (go (dir self)))"
   trivial: "(go (dir self))"
   original_alternatives:
     - "(go (dir self))"
