@@ -395,7 +395,8 @@ def test_unavailable_methods_make_no_cells(tmp_path):
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed (the cluster extra)")
 def test_ray_backend_runs_cells(tmp_path):
     out = tmp_path / "ray"
-    r = py("-m", "experiments.run", "--games", "MouseCats", "--methods", "search", "--minutes", "0.5",
+    # the size bound ends the search (a handful of candidates); the budget only guards a loaded machine
+    r = py("-m", "experiments.run", "--games", "MouseCats", "--methods", "search", "--minutes", "5",
            "--max-size", "3", "--seeds", "2", "--workers", "0", "--backend", "ray", "--out", str(out))
     assert r.returncode == 0, r.stderr[-3000:]
     assert json.loads((out / "MouseCats" / "search" / "cell.json").read_text())["status"] == "done"

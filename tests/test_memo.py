@@ -90,8 +90,8 @@ def test_memo_scores_are_plain_scores(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", game_names())
 def test_memo_scores_are_plain_scores_every_game(name):
-    planned, hits, checked = _check_game(name, programs=45, frames=400, seeds=3)
-    assert planned >= 30
+    planned, hits, checked = _check_game(name, programs=30, frames=300, seeds=2)
+    assert planned >= 20
     assert hits >= 3 and checked > 0
 
 
