@@ -301,6 +301,27 @@ def _print_counts(spec, max_size: int, cfg) -> int:
     return 0
 
 
+def _report(game, recorder, result, no_pictures: bool, headline: str, best_line) -> int:
+    """A finished search's (or auto sketch's) files and its summary on stdout."""
+    def draw(program, path):
+        from beyond_grid.render import record
+        record(game, game.compile(program), game.spec.seeds[0], path)
+    files = recorder.finish(result, draw, picture=not no_pictures)
+    print(headline)
+    b = result.best
+    if b is None:
+        print("no candidate was scored")
+    else:
+        ev = result.eval or {}
+        print(best_line(b))
+        print(f"  search seeds   min {ev['min']:g}  mean {ev['mean']:.2f}  over {len(ev['seeds'])}")
+        if result.heldout:
+            h = result.heldout
+            print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
+    print("wrote " + ", ".join(files))
+    return 0
+
+
 def cmd_search(args) -> int:
     if args.list_antipatterns:
         return _list_antipatterns()
@@ -344,26 +365,12 @@ def cmd_search(args) -> int:
     except PoolError as exc:
         raise CliError(str(exc)) from None
 
-    def draw(program, path):
-        from beyond_grid.render import record
-        record(game, game.compile(program), game.spec.seeds[0], path)
-    files = recorder.finish(result, draw, picture=not args.no_pictures)
-    b = result.best
     c = result.counters
     rpt = f"{c['rollouts'] / c['tested']:.2f}" if c["tested"] else "-"
-    print(f"{game.spec.name}: stopped ({result.stopped}) after {result.elapsed:.1f}s; "
-          f"tested {c['tested']} candidates, {c['rollouts']} rollouts ({rpt} per test)")
-    if b is None:
-        print("no candidate was scored")
-    else:
-        ev = result.eval or {}
-        print(f"best (size {b.size}): {b.program}")
-        print(f"  search seeds   min {ev['min']:g}  mean {ev['mean']:.2f}  over {len(ev['seeds'])}")
-        if result.heldout:
-            h = result.heldout
-            print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
-    print("wrote " + ", ".join(files))
-    return 0
+    return _report(game, recorder, result, args.no_pictures,
+                   f"{game.spec.name}: stopped ({result.stopped}) after {result.elapsed:.1f}s; "
+                   f"tested {c['tested']} candidates, {c['rollouts']} rollouts ({rpt} per test)",
+                   lambda b: f"best (size {b.size}): {b.program}")
 
 
 def cmd_sketch(args) -> int:
@@ -481,25 +488,11 @@ def _cmd_autosketch(args) -> int:
     except PoolError as exc:
         raise CliError(str(exc)) from None
 
-    def draw(program, path):
-        from beyond_grid.render import record
-        record(game, game.compile(program), game.spec.seeds[0], path)
-    files = recorder.finish(result, draw, picture=not args.no_pictures)
-    b = result.best
-    print(f"{game.spec.name}: auto sketch stopped ({result.stopped}) after {result.elapsed:.1f}s; "
-          f"tested {result.tested} candidates ({result.plain_tested} in the plain search), "
-          f"{len(result.sketches)} sketches")
-    if b is None:
-        print("no candidate was scored")
-    else:
-        ev = result.eval or {}
-        print(f"best (size {b.size}, from {b.source}): {b.program}")
-        print(f"  search seeds   min {ev['min']:g}  mean {ev['mean']:.2f}  over {len(ev['seeds'])}")
-        if result.heldout:
-            h = result.heldout
-            print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
-    print("wrote " + ", ".join(files))
-    return 0
+    return _report(game, recorder, result, args.no_pictures,
+                   f"{game.spec.name}: auto sketch stopped ({result.stopped}) after {result.elapsed:.1f}s; "
+                   f"tested {result.tested} candidates ({result.plain_tested} in the plain search), "
+                   f"{len(result.sketches)} sketches",
+                   lambda b: f"best (size {b.size}, from {b.source}): {b.program}")
 
 
 def cmd_tool(args) -> int:
