@@ -297,8 +297,9 @@ class _SeedMemo:
             calls = 0
             ckpt_from = 0
         else:
-            f_at = int(_node_at(parent, at).frame[at - _node_at(parent, at).start])
-            frame, calls, st = _checkpoint(parent, at)
+            holder = _node_at(parent, at)
+            f_at = int(holder.frame[at - holder.start])
+            _frame, calls, st = _checkpoint(parent, at)
             state = st.copy()
             ckpt_from = f_at
         f0 = state.frame
@@ -383,10 +384,10 @@ class _SeedMemo:
                 seen += len(raw)
                 c += 1
                 continue
-            k = int(idx[int(np.argmin(same))])
+            j = int(np.argmin(same))        # the first differing effect among the differing actions
+            k = int(idx[j])
             seen += k + 1
             d = a + lo + k
-            j = int(np.argmin(same))
             return d, (int(bnf[k]), bool(use[k]), float(ex[j]), float(ey[j])), seen
         return None, None, seen
 
