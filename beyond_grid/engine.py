@@ -179,6 +179,8 @@ class Sim:
         self._events: list | None = None
         self._actions: dict | None = None
         self.died = False
+        self._still: list | None = None     # settled(): positions after the last frame
+        self._still_key: tuple | None = None
         self.bind(state)
 
     # ------------------------------------------------------------------ mirrors
@@ -930,6 +932,29 @@ class Sim:
             self._actions = None
         return reward
 
+    def settled(self) -> bool:
+        """Whether the world has stopped: the frame just played left the state
+        exactly as it found it (every array bit for bit, storage, score; the
+        frame count aside) and drew no random number. Nothing but randomness
+        reads the frame count, so every later frame is that frame again: a
+        rollout may jump to its last frame, with the same score and state as
+        if it had played them. Call it after each step (it keeps the last
+        state to compare); cheap while anything moves."""
+        s = self.state
+        if s.draws or s.spawns:
+            self._still = self._still_key = None
+            return False
+        pos = self.X + self.Y + self.HX + self.HY
+        if pos != self._still:      # a position or heading changed (or the first call)
+            self._still = pos
+            self._still_key = None
+            return False
+        key = _state_key(s)
+        if key == self._still_key:
+            return True
+        self._still_key = key
+        return False
+
     def _probe(self, fn):
         """While tracing: the policy compiled with its `if`s and reads recorded
         (dsl.branches; the same actions), when it is a DSL program."""
@@ -1148,6 +1173,13 @@ def _ray_circle_many(px, py, ux, uy, r, qx, qy, rq):
     return np.where((disc < 0.0) | (t < 0.0), -1.0, t)
 
 
+def _state_key(s: State) -> tuple:
+    """Everything an episode's future depends on but the frame count, exactly
+    (floats by their bits; storage by repr, which tells -0.0 from 0.0)."""
+    return (s._f.view(np.int64).tobytes(), s._i.tobytes(), s.alive.tobytes(), s.contact.tobytes(),
+            s.surface.tobytes(), repr(s.storage), repr(s.score), s.n, tuple(s.pending))
+
+
 # --- episodes -----------------------------------------------------------------------------------------
 
 class Episode:
@@ -1159,6 +1191,7 @@ class Episode:
         self.frames_limit = int(game.spec.frames if frames is None else frames)
         self.sim = Sim(game, state, policy, trace)
         self._done = self.sim.player_count() == 0
+        self.jumped = 0         # frames run() skipped once the world had settled
 
     @property
     def state(self) -> State:
@@ -1187,21 +1220,29 @@ class Episode:
             self._done = sim.player_count() == 0
         return r
 
-    def run(self, stop=None) -> float:
+    def run(self, stop=None, jump: bool = True) -> float:
         """Step to the end (or until `stop(episode)` is true, or up to frame
-        `stop` if it is an int); the score."""
+        `stop` if it is an int); the score. Once the world has settled
+        (`Sim.settled`) it jumps to the last frame: the same state and score
+        as playing them (not while tracing or with a `stop` function, which
+        see every frame; `jump=False`: play every frame)."""
         sim = self.sim
         s = sim.state
         limit = self.frames_limit
         if isinstance(stop, int) and not isinstance(stop, bool):
             limit = min(limit, stop)
             stop = None
+        jump = jump and stop is None and sim.trace is None
         while not self._done and s.frame < limit:
             sim.step()
             if sim.died:
                 sim.died = False
                 self._done = sim.player_count() == 0
             if stop is not None and stop(self):
+                break
+            if jump and not self._done and sim.settled():
+                self.jumped += limit - s.frame
+                s.frame = limit
                 break
         return s.score
 
@@ -1212,6 +1253,7 @@ class Episode:
         e.frames_limit = self.frames_limit
         e.sim = Sim(self.game, self.sim.state.copy(), self.sim.policy, None)
         e._done = self._done
+        e.jumped = 0
         return e
 
 

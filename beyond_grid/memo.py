@@ -311,6 +311,10 @@ class _SeedMemo:
             if sim.died:
                 sim.died = False
                 done = sim.player_count() == 0
+            elif sim.settled():     # the rest repeats this frame (Episode.run does the same)
+                f0 += frames_limit - s.frame        # not simulated
+                s.frame = frames_limit
+                break
         sim.finish()
         if parent is not None:
             parent.children.setdefault(at, []).append(node)

@@ -42,7 +42,7 @@ class RolloutResult:
     seed: int
     score: float
     frames: int = 0
-    simulated: int = -1   # frames actually simulated (-1: a plain rollout, all of `frames`)
+    simulated: int = -1   # frames actually simulated (-1: all of `frames`)
     checked: int = 0      # recorded policy calls the memo compared it with
     hit: bool = False     # the memo gave its score without simulating a frame
     compile_s: float = 0.0
@@ -117,6 +117,7 @@ class Evaluator:
                     ep = game.episode(task.seed, policy)
                     out.score = float(ep.run())
                     out.frames = int(ep.frame)
+                    out.simulated = out.frames - int(getattr(ep, "jumped", 0))
             except Exception as exc:  # an engine failure on one candidate must not end the search
                 out.error = f"rollout: {type(exc).__name__}: {exc}"
                 out.score = -math.inf

@@ -65,7 +65,7 @@ def _check_game(name: str, programs: int, frames: int, seeds: int = 2, memo_mb: 
             continue
         for seed in g.spec.seeds[:seeds]:
             try:
-                plain = g.episode(seed, pol, frames=frames).run()
+                plain = g.episode(seed, pol, frames=frames).run(jump=False)
             except Exception:       # noqa: BLE001 - a program that crashes: the memo must give up too
                 assert memo.run(seed, pol) is None, text
                 continue
