@@ -3,7 +3,10 @@
     python benchmarks/search.py [GAME ...|all] [--seconds 120] [--workers 2] [--candidates 60]
                                 [--speedup]
 
-Per game:
+Per game, the game's own policy (the baseline) is scored once first and its
+scores handed to every run below (`SearchConfig.baseline_scores`): they are
+deterministic, and in Hide or Seek scoring them takes longer than a
+two-minute budget. Then:
 
 1. Two searches of `--seconds` on `--workers` forked workers, one with the
    memo (the default, beyond_grid.memo) and one with `--no-memo`: tests per
@@ -11,7 +14,9 @@ Per game:
    (the workers' own CPU time, which other load on a shared machine cannot
    inflate), rollouts per test, frames simulated per test, recorded calls
    checked per test, the memo's hit rate (rollouts that simulated no frame),
-   and the ratio memo / no-memo of tests per core-second.
+   and the ratio memo / no-memo of tests per core-second; and the limit: the
+   workers' microseconds per simulated frame against the frame cost at which
+   the run's simulated frames per test would reach the paper's rate.
 2. The same first `--candidates` candidates scored both ways on one worker
    (a fixed amount of work, rollout for rollout the same: with two workers the
    seed orders depend on timing): the wall-time ratio, and whether both give
@@ -47,9 +52,21 @@ PAPER_ROLLOUTS_PER_TEST = 1.07
 MEMO_MB = 2048.0
 
 
-def budget_run(spec, seconds: float, workers: int, memo_mb: float) -> dict:
+def baseline_scores(spec, workers: int) -> tuple[dict | None, float]:
+    """The game's own policy on every seed, scored once for all of a game's
+    runs (its scores are deterministic: each run takes them as given, so no
+    budget goes to scoring it again); (scores or None, seconds)."""
+    t0 = time.perf_counter()
+    res = search(spec, SearchConfig(max_candidates=0, workers=workers, heldout=False, memo_mb=0.0,
+                                    snapshot_every=1e9), game_factory=game_from_source)
+    got = None if res.baseline is None else {int(k): v for k, v in res.baseline.scores.items()}
+    return got, time.perf_counter() - t0
+
+
+def budget_run(spec, seconds: float, workers: int, memo_mb: float, known: dict | None) -> dict:
     t0 = time.perf_counter()
     res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False, memo_mb=memo_mb,
+                                    baseline=known is not None, baseline_scores=known,
                                     snapshot_every=1e9), game_factory=game_from_source)
     wall = time.perf_counter() - t0
     c = res.counters
@@ -65,19 +82,25 @@ def budget_run(spec, seconds: float, workers: int, memo_mb: float) -> dict:
         "checked_per_test": c["calls_checked"] / tested,
         "hit_rate": c["memo_hits"] / max(1, c["rollouts"]),
         "rollout_ms": 1000 * c["sim_s"] / max(1, c["rollouts"]),
+        # the workers' time per simulated frame (checks included), and the
+        # frame cost at which this run's simulated frames per test would give
+        # the paper's laptop's tests per core-second
+        "us_per_simulated_frame": 1e6 * c["sim_s"] / max(1, c["frames_simulated"]),
+        "needed_us_per_frame": 1e6 / (PAPER_TESTS_PER_CORE_S * max(1.0, c["frames_simulated"] / tested)),
         "best": None if res.best is None else res.best.score,
         "program": None if res.best is None else res.best.program,
         "load": os.getloadavg()[0],
     }
 
 
-def same_work(spec, candidates: int, workers: int) -> dict:
+def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
     """The first `candidates` candidates, with and without the memo."""
     out = {}
     for memo_mb in (MEMO_MB, 0.0):
         t0 = time.perf_counter()
         res = search(spec, SearchConfig(max_candidates=candidates, workers=workers, heldout=False,
-                                        memo_mb=memo_mb, snapshot_every=1e9), game_factory=game_from_source)
+                                        memo_mb=memo_mb, baseline=known is not None, baseline_scores=known,
+                                        snapshot_every=1e9), game_factory=game_from_source)
         out[memo_mb] = (time.perf_counter() - t0, res)
     (tm, rm), (tp, rp) = out[MEMO_MB], out[0.0]
     same = (rm.best is None and rp.best is None) or (
@@ -117,16 +140,18 @@ def main(argv=None) -> int:
     rows = []
     for name in games:
         spec = load_game_spec(name)
-        m = budget_run(spec, args.seconds, args.workers, MEMO_MB)
-        p = budget_run(spec, args.seconds, args.workers, 0.0)
-        row = {"game": spec.name, "memo": m, "plain": p,
+        known, base_s = baseline_scores(spec, args.workers)
+        print(f"\n{spec.name}: baseline scored once in {base_s:.0f} s (not in either run's budget)", flush=True)
+        m = budget_run(spec, args.seconds, args.workers, MEMO_MB, known)
+        p = budget_run(spec, args.seconds, args.workers, 0.0, known)
+        row = {"game": spec.name, "memo": m, "plain": p, "baseline_s": base_s,
                "ratio": m["tests_per_core_s"] / max(1e-9, p["tests_per_core_s"])}
         if args.candidates:
-            row["work"] = same_work(spec, args.candidates, 1)
+            row["work"] = same_work(spec, args.candidates, 1, known)
         if args.speedup:
             row.update(speedup(spec, args.candidates or 30))
         rows.append(row)
-        print(f"\n{spec.name}: memo {m['tested']} tests (size {m['size']}, best {m['best']}), "
+        print(f"{spec.name}: memo {m['tested']} tests (size {m['size']}, best {m['best']}), "
               f"no memo {p['tested']} tests (size {p['size']}, best {p['best']})")
         for label, r in (("memo", m), ("no memo", p)):
             print(f"  {label:8s} tests/core-s {r['tests_per_core_s']:8.2f}  tests/CPU-s {r['tests_per_cpu_s']:8.2f}  "
@@ -136,6 +161,9 @@ def main(argv=None) -> int:
         print(f"  ratio memo / no memo (tests per core-second): {row['ratio']:.2f}x; "
               f"paper's laptop {PAPER_TESTS_PER_CORE_S:.0f}/core-s: "
               f"ours {m['tests_per_core_s'] / PAPER_TESTS_PER_CORE_S:.3f} of it")
+        print(f"  the limit: {m['us_per_simulated_frame']:.0f} us per simulated frame (checks included) where "
+              f"{m['needed_us_per_frame']:.2f} us would reach {PAPER_TESTS_PER_CORE_S:.0f}/core-s "
+              f"({m['us_per_simulated_frame'] / m['needed_us_per_frame']:.0f}x over)", flush=True)
         if "work" in row:
             w = row["work"]
             print(f"  same {w['n']} candidates: {w['t_plain']:.1f} s without, {w['t_memo']:.1f} s with the memo "
@@ -143,12 +171,15 @@ def main(argv=None) -> int:
                   f"{w['cpu_ratio']:.2f}x; {100 * w['sim_share']:.0f}% of the frames simulated); "
                   f"same results: {'yes' if w['same'] else 'NO'}", flush=True)
     print("\nsummary (tests per core-second)")
-    print(f"{'game':16s} {'memo':>8s} {'no memo':>8s} {'ratio':>6s} {'hit rate':>8s} {'sim/test':>9s} "
-          f"{'work CPU':>9s} {'same':>5s}")
+    print(f"{'game':16s} {'memo':>8s} {'no memo':>8s} {'ratio':>6s} {'CPU ratio':>9s} {'hit rate':>8s} "
+          f"{'sim/test':>9s} {'us/frame':>8s} {'needed':>7s} {'work CPU':>9s} {'same':>5s}")
     for r in rows:
         w = r.get("work", {})
-        print(f"{r['game']:16s} {r['memo']['tests_per_core_s']:8.2f} {r['plain']['tests_per_core_s']:8.2f} "
-              f"{r['ratio']:6.2f} {r['memo']['hit_rate']:8.2f} {r['memo']['simulated_per_test']:9.0f} "
+        m = r["memo"]
+        cpu = m["tests_per_cpu_s"] / max(1e-9, r["plain"]["tests_per_cpu_s"])
+        print(f"{r['game']:16s} {m['tests_per_core_s']:8.2f} {r['plain']['tests_per_core_s']:8.2f} "
+              f"{r['ratio']:6.2f} {cpu:9.2f} {m['hit_rate']:8.2f} {m['simulated_per_test']:9.0f} "
+              f"{m['us_per_simulated_frame']:8.0f} {m['needed_us_per_frame']:7.2f} "
               f"{w.get('cpu_ratio', float('nan')):9.2f} {('yes' if w.get('same') else 'NO') if w else '-':>5s}")
     med = statistics.median(r["memo"]["tests_per_core_s"] for r in rows)
     print(f"median tests per core-second with the memo: {med:.2f} (goal {PAPER_TESTS_PER_CORE_S:.0f}); "

@@ -79,6 +79,8 @@ class SearchConfig:
     max_candidates: int | None = None   # stop after this many candidates (benchmarks, tests)
     prefetch: bool = True               # enumerate in a thread while rollouts run (not with serial)
     memo_mb: float = 2048.0             # behavioural memo per worker (MiB); 0: none (--no-memo)
+    baseline_scores: dict | None = None  # the baseline's known score per seed (an earlier search's):
+                                         # taken as given instead of rolled out again
 
     def check(self):
         if self.minutes is not None and not self.minutes > 0:
@@ -97,6 +99,10 @@ class SearchConfig:
             raise ValueError(f"--memo-mb must be at least 0, got {self.memo_mb}")
         if self.max_candidates is not None and self.max_candidates < 0:
             raise ValueError(f"max_candidates must be at least 0, got {self.max_candidates}")
+        if self.baseline_scores is not None:
+            for k, v in self.baseline_scores.items():
+                if not isinstance(v, (int, float)) or isinstance(v, bool) or not str(k).lstrip("-").isdigit():
+                    raise ValueError(f"baseline_scores: seed {k!r} -> {v!r} is not a seed and a score")
 
 
 @dataclass
@@ -238,6 +244,11 @@ class Search:
         self.seeds = seeds[: config.seeds] if config.seeds else seeds
         if not self.seeds:
             raise ValueError(f"{spec.name}: no evaluation seeds")
+        if config.baseline_scores is not None:
+            given = {int(k) for k in config.baseline_scores}
+            missing = [s for s in self.seeds if s not in given]
+            if missing:
+                raise ValueError(f"baseline_scores: no score for seed {missing[0]} of {spec.name}")
         self.stats = SeedStats(self.seeds, learned=config.seed_order == "learned")
         self.baseline: Best | None = None
         self.best: Best | None = None
@@ -559,8 +570,14 @@ class Search:
         except Exception as exc:
             self._emit("error", program=text, index=BASELINE, seed=None, error=f"parse: {exc}")
             return
-        scores = self._run_all(pool, text, self.seeds, BASELINE)
-        self.c["baseline_rollouts"] += len(self.seeds)
+        known = self.cfg.baseline_scores
+        if known is not None:
+            # deterministic scores: an earlier search's are these rollouts' results
+            known = {int(k): float(v) for k, v in known.items()}
+            scores = {s: known[s] for s in self.seeds}
+        else:
+            scores = self._run_all(pool, text, self.seeds, BASELINE)
+            self.c["baseline_rollouts"] += len(self.seeds)
         self.baseline_done = True
         if scores is None:
             self._save(force=True)

@@ -219,6 +219,22 @@ def test_early_termination_changes_nothing_but_the_work(serial):
     assert full.counters["cut"] == full.counters["errors"]
 
 
+def test_known_baseline_scores_stand_for_its_rollouts(serial):
+    scores = {int(k): v for k, v in serial[0].baseline.scores.items()}
+    res, records = run(backend="serial", baseline_scores=scores)
+    assert summary(res) == summary(serial[0])
+    assert res.counters["rollouts"] == serial[0].counters["rollouts"]
+    assert res.counters["baseline_rollouts"] == 0
+    assert res.baseline == serial[0].baseline
+    assert [r for r in records if r["event"] == "baseline"]
+    with pytest.raises(ValueError, match="no score for seed"):
+        run(backend="serial", baseline_scores={k: v for k, v in list(scores.items())[1:]})
+    with pytest.raises(ValueError, match="baseline_scores"):
+        SearchConfig(baseline_scores={"x": 1.0}).check()
+    with pytest.raises(ValueError, match="baseline_scores"):
+        SearchConfig(baseline_scores={1: "high"}).check()
+
+
 def test_without_the_baseline():
     res, records = run(backend="serial", baseline=False)
     ref = reference(GAME, MAX, baseline=False)
