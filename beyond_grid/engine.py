@@ -38,6 +38,7 @@ template is left. The score is the sum of every reward.
 from __future__ import annotations
 
 import math
+import pickle
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, cast
 
@@ -181,6 +182,7 @@ class Sim:
         self.died = False
         self._still: list | None = None     # settled(): positions after the last frame
         self._still_key: tuple | None = None
+        self._blind: bool | None = None     # settled(): no program here reads the frame count
         self.bind(state)
 
     # ------------------------------------------------------------------ mirrors
@@ -939,8 +941,14 @@ class Sim:
         reads the frame count, so every later frame is that frame again: a
         rollout may jump to its last frame, with the same score and state as
         if it had played them. Call it after each step (it keeps the last
-        state to compare); cheap while anything moves."""
+        state to compare); cheap while anything moves. Always False where a
+        program is Python rather than DSL (it might read the frame count)."""
         s = self.state
+        blind = self._blind
+        if blind is None:
+            blind = self._blind = bool(getattr(self.game, "frame_blind", False)) and _dsl_program(self.policy)
+        if not blind:
+            return False
         if s.draws or s.spawns:
             self._still = self._still_key = None
             return False
@@ -1173,11 +1181,17 @@ def _ray_circle_many(px, py, ux, uy, r, qx, qy, rq):
     return np.where((disc < 0.0) | (t < 0.0), -1.0, t)
 
 
+def _dsl_program(fn) -> bool:
+    """None, a compiled DSL program, or a wrapper vouching for one (the memo's
+    recorder: `frame_blind`): nothing that reads the frame count."""
+    return fn is None or hasattr(fn, "source") or bool(getattr(fn, "frame_blind", False))
+
+
 def _state_key(s: State) -> tuple:
     """Everything an episode's future depends on but the frame count, exactly
-    (floats by their bits; storage by repr, which tells -0.0 from 0.0)."""
+    (floats by their bits: pickle writes a float's 8 bytes)."""
     return (s._f.view(np.int64).tobytes(), s._i.tobytes(), s.alive.tobytes(), s.contact.tobytes(),
-            s.surface.tobytes(), repr(s.storage), repr(s.score), s.n, tuple(s.pending))
+            s.surface.tobytes(), pickle.dumps((s.storage, s.score, s.n, s.pending), 5))
 
 
 # --- episodes -----------------------------------------------------------------------------------------
@@ -1288,6 +1302,11 @@ class Game:
         self.setup = [_compile(node, genv, None, f"{spec.file}:setup[{k}]")
                       for k, node in enumerate(spec.setup)]
         self.radii = sorted({t.r for t in self.T})
+        # every frame-time program is DSL, which cannot read the frame count
+        # (a Python callable, the engine tests' hook, might): Sim.settled may jump
+        self.frame_blind = _dsl_program(self.on_frame) and all(
+            _dsl_program(fn) for t in self.T
+            for fn in (t.script, t.on_collision, t.on_use, t.on_frame, *(f for _, f in t.sensors)))
         self._levels: dict[int, Any] = {}
         self._worlds: dict[int, World] = {}
         self._initial: dict[int, State] = {}

@@ -174,6 +174,7 @@ class _Recorder(Sim):
             calls.append((self.state.frame, o, bnf, use and has_use, float(ax), float(ay),
                           self.HX[o], self.HY[o]))
             return act
+        recorded.frame_blind = hasattr(policy, "source")     # type: ignore[attr-defined]
         return recorded
 
     def finish(self) -> None:

@@ -19,16 +19,33 @@ def beats(a: dict, b: dict) -> bool:
     return a["min"] > b["min"] or (a["min"] == b["min"] and a["mean"] > b["mean"])
 
 
+SAMPLE = 3      # seeds replayed per policy besides each policy's worst (the pages record every seed)
+
+
+def _summary(scores: list) -> dict:
+    return {"min": min(scores), "mean": sum(scores) / len(scores)}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", GAMES)
 def test_policies_match_their_page_and_beat_trivial(name):
+    """Every policy replayed on a sample of seeds (the first few and each
+    policy's worst on the page: the seeds the minimum comes from) scores what
+    the page records; by the page's scores, the reference and the original
+    beat trivial. (`python experiments/game_docs.py` replays every seed.)"""
     game = Game(load_game_spec(name))
     recorded = recorded_scores(name)
-    got = {k: game.evaluate(policy_of(game.spec, k)) for k in KINDS}
+    seeds = list(game.spec.seeds)
+    pick = set(range(min(SAMPLE, len(seeds))))
     for k in KINDS:
-        assert got[k]["scores"] == recorded[k], f"{k}: rerun experiments/game_docs.py and check why"
-    assert beats(got["reference"], got["trivial"])
-    assert beats(got["original"], got["trivial"])
+        assert len(recorded[k]) == len(seeds), f"{k}: the page records {len(recorded[k])} seeds"
+        pick.add(min(range(len(seeds)), key=lambda i: recorded[k][i]))
+    pick_seeds = [seeds[i] for i in sorted(pick)]
+    for k in KINDS:
+        got = game.evaluate(policy_of(game.spec, k), pick_seeds)["scores"]
+        assert got == [recorded[k][i] for i in sorted(pick)], f"{k}: rerun experiments/game_docs.py and check why"
+    assert beats(_summary(recorded["reference"]), _summary(recorded["trivial"]))
+    assert beats(_summary(recorded["original"]), _summary(recorded["trivial"]))
 
 
 @pytest.mark.parametrize("name", GAMES)

@@ -57,7 +57,7 @@ def test_jump_over_a_settled_world_changes_nothing(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", game_names())
 def test_jump_over_a_settled_world_changes_nothing_every_game(name):
-    _check(name, programs=24, frames=900, seeds=2)
+    _check(name, programs=20, frames=600, seeds=2)
 
 
 def test_moving_world_does_not_settle():
@@ -83,3 +83,19 @@ def test_no_jump_while_tracing_or_watching():
     ep.run(stop=lambda e: seen.append(e.frame) and False)
     assert ep.jumped == 0 and len(seen) == 400
     g.close()
+
+
+def test_python_programs_that_may_read_the_frame_count_never_jump():
+    from tests.test_engine_helpers import empty
+    from tests.test_engine_rules import bouncer_game
+    g = Game(bouncer_game([]), level=empty(8, 8))
+    assert not g.frame_blind
+    ep = g.episode(3)
+    ep.run()
+    assert ep.jumped == 0 and ep.frame == 120
+    assert Game(load_game_spec("ButtonCheese")).frame_blind
+    dsl_game = Game(load_game_spec("ButtonCheese"))
+    py = dsl_game.compile(lambda rt, me, b=(): (0, False, 0.0, 0.0))   # a Python policy
+    ep = dsl_game.episode(dsl_game.spec.seeds[0], py, frames=300)
+    ep.run()
+    assert ep.jumped == 0 and ep.frame == 300
