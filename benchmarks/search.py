@@ -113,10 +113,11 @@ def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
             "sim_share": rm.counters["frames_simulated"] / max(1, rp.counters["frames_simulated"])}
 
 
-def speedup(spec, candidates: int) -> dict:
+def speedup(spec, candidates: int, known: dict | None) -> dict:
     out = {}
     for w in (1, 2):
         res = search(spec, SearchConfig(max_candidates=candidates, workers=w, heldout=False,
+                                        baseline=known is not None, baseline_scores=known,
                                         snapshot_every=1e9), game_factory=game_from_source)
         out[w] = res
     d1 = out[1].counters["cpu_s"] + out[1].counters["wait_s"]
@@ -149,7 +150,7 @@ def main(argv=None) -> int:
         if args.candidates:
             row["work"] = same_work(spec, args.candidates, 1, known)
         if args.speedup:
-            row.update(speedup(spec, args.candidates or 30))
+            row.update(speedup(spec, args.candidates or 30, known))
         rows.append(row)
         print(f"{spec.name}: memo {m['tested']} tests (size {m['size']}, best {m['best']}), "
               f"no memo {p['tested']} tests (size {p['size']}, best {p['best']})")

@@ -180,7 +180,8 @@ class Sim:
         self._events: list | None = None
         self._actions: dict | None = None
         self.died = False
-        self._still: list | None = None     # settled(): positions after the last frame
+        self._still: list | None = None     # settled(): positions (...) after the frame
+        self._still_frame = -1              # ... it saw last, this frame number
         self._still_key: tuple | None = None
         self._blind: bool | None = None     # settled(): no program here reads the frame count
         self.bind(state)
@@ -940,20 +941,25 @@ class Sim:
         frame count aside) and drew no random number. Nothing but randomness
         reads the frame count, so every later frame is that frame again: a
         rollout may jump to its last frame, with the same score and state as
-        if it had played them. Call it after each step (it keeps the last
-        state to compare); cheap while anything moves. Always False where a
+        if it had played them. Call it after each step: it compares with what
+        it saw after the frame before (a call that did not see that frame
+        starts afresh); cheap while anything moves. Always False where a
         program is Python rather than DSL (it might read the frame count)."""
         s = self.state
         blind = self._blind
         if blind is None:
-            blind = self._blind = bool(getattr(self.game, "frame_blind", False)) and _dsl_program(self.policy)
+            blind = self._blind = self.game.frame_blind and _dsl_program(self.policy)
         if not blind:
             return False
+        seen = self._still_frame == s.frame - 1
+        self._still_frame = s.frame
         if s.draws or s.spawns:
             self._still = self._still_key = None
             return False
-        pos = self.X + self.Y + self.HX + self.HY
-        if pos != self._still:      # a position or heading changed (or the first call)
+        # the cheap part first: whatever commonly changes while things stand still
+        pos = self.X + self.Y + self.HX + self.HY + self.STUN + self.HP
+        pos.append(s.score)
+        if not seen or pos != self._still:
             self._still = pos
             self._still_key = None
             return False
@@ -1302,14 +1308,19 @@ class Game:
         self.setup = [_compile(node, genv, None, f"{spec.file}:setup[{k}]")
                       for k, node in enumerate(spec.setup)]
         self.radii = sorted({t.r for t in self.T})
-        # every frame-time program is DSL, which cannot read the frame count
-        # (a Python callable, the engine tests' hook, might): Sim.settled may jump
-        self.frame_blind = _dsl_program(self.on_frame) and all(
-            _dsl_program(fn) for t in self.T
-            for fn in (t.script, t.on_collision, t.on_use, t.on_frame, *(f for _, f in t.sensors)))
         self._levels: dict[int, Any] = {}
         self._worlds: dict[int, World] = {}
         self._initial: dict[int, State] = {}
+
+    @property
+    def frame_blind(self) -> bool:
+        """Every frame-time program is DSL, which cannot read the frame count
+        (a Python callable, such as the engine tests' hooks or a multi-agent
+        env's dispatch, might): Sim.settled may jump. Read when a Sim first
+        asks, so programs patched in after construction count."""
+        return _dsl_program(self.on_frame) and all(
+            _dsl_program(fn) for t in self.T
+            for fn in (t.script, t.on_collision, t.on_use, t.on_frame, *(f for _, f in t.sensors)))
 
     # --- compiling ----------------------------------------------------------------------------
     def _template(self, t) -> TemplateInfo:

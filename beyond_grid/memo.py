@@ -312,7 +312,7 @@ class _SeedMemo:
             if sim.died:
                 sim.died = False
                 done = sim.player_count() == 0
-            elif sim.settled():     # the rest repeats this frame (Episode.run does the same)
+            if not done and sim.settled():      # the rest repeats this frame (as in Episode.run)
                 f0 += frames_limit - s.frame        # not simulated
                 s.frame = frames_limit
                 break

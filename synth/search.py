@@ -101,7 +101,11 @@ class SearchConfig:
             raise ValueError(f"max_candidates must be at least 0, got {self.max_candidates}")
         if self.baseline_scores is not None:
             for k, v in self.baseline_scores.items():
-                if not isinstance(v, (int, float)) or isinstance(v, bool) or not str(k).lstrip("-").isdigit():
+                try:
+                    ok = int(k) == float(k) and not isinstance(v, (bool, str)) and float(v) == float(v)
+                except (TypeError, ValueError):
+                    ok = False
+                if not ok:
                     raise ValueError(f"baseline_scores: seed {k!r} -> {v!r} is not a seed and a score")
 
 

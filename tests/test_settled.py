@@ -99,3 +99,22 @@ def test_python_programs_that_may_read_the_frame_count_never_jump():
     ep = dsl_game.episode(dsl_game.spec.seeds[0], py, frames=300)
     ep.run()
     assert ep.jumped == 0 and ep.frame == 300
+
+
+def test_frames_stepped_outside_run_are_not_compared_across():
+    """settled() compares consecutive frames only: frames played by step()
+    between two run() calls start its comparison afresh."""
+    g = Game(load_game_spec("ButtonCheese"))
+    seed = g.spec.seeds[0]
+    full = g.episode(seed, "(turn (dir self))", frames=500)
+    full.run(jump=False)
+    ep = g.episode(seed, "(turn (dir self))", frames=500)
+    ep.run(40)
+    for _ in range(25):
+        ep.step()
+    ep.run(200)
+    assert ep.frame == 200
+    ep.run()
+    assert ep.jumped > 0 and ep.frame == 500
+    assert _bits(ep.score) == _bits(full.score) and ep.state.same_as(full.state)
+    g.close()
