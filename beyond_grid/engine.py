@@ -935,6 +935,25 @@ class Sim:
             self._actions = None
         return reward
 
+    def play(self, limit: int, jump: bool = True) -> tuple[bool, int]:
+        """Step until frame `limit` or no player is left, jumping to `limit`
+        once the world has settled (`settled`) if `jump`; (no player left,
+        frames jumped). The caller knows a player is left to begin with."""
+        s = self.state
+        done = False
+        while s.frame < limit:
+            self.step()
+            if self.died:
+                self.died = False
+                if self.player_count() == 0:
+                    done = True
+                    break
+            if jump and self.settled():
+                skipped = limit - s.frame
+                s.frame = limit
+                return done, skipped
+        return done, 0
+
     def settled(self) -> bool:
         """Whether the world has stopped: the frame just played left the state
         exactly as it found it (every array bit for bit, storage, score; the
@@ -1252,17 +1271,17 @@ class Episode:
         if isinstance(stop, int) and not isinstance(stop, bool):
             limit = min(limit, stop)
             stop = None
-        jump = jump and stop is None and sim.trace is None
+        if stop is None:
+            if not self._done:
+                self._done, skipped = sim.play(limit, jump and sim.trace is None)
+                self.jumped += skipped
+            return s.score
         while not self._done and s.frame < limit:
             sim.step()
             if sim.died:
                 sim.died = False
                 self._done = sim.player_count() == 0
-            if stop is not None and stop(self):
-                break
-            if jump and not self._done and sim.settled():
-                self.jumped += limit - s.frame
-                s.frame = limit
+            if stop(self):
                 break
         return s.score
 

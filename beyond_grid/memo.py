@@ -305,23 +305,15 @@ class _SeedMemo:
             ckpt_from = f_at
         f0 = state.frame
         sim = _Recorder(game, state, policy, calls, at, node, ckpt_from)
-        done = sim.player_count() == 0
-        s = sim.state
-        while not done and s.frame < frames_limit:
-            sim.step()
-            if sim.died:
-                sim.died = False
-                done = sim.player_count() == 0
-            if not done and sim.settled():      # the rest repeats this frame (as in Episode.run)
-                f0 += frames_limit - s.frame        # not simulated
-                s.frame = frames_limit
-                break
+        skipped = 0
+        if sim.player_count() > 0:
+            _done, skipped = sim.play(frames_limit)      # as Episode.run plays it
         sim.finish()
         if parent is not None:
             parent.children.setdefault(at, []).append(node)
         self.owner.account(node.nbytes)
         self.owner.nodes.append(node)
-        return node, s.frame - f0
+        return node, sim.state.frame - f0 - skipped
 
     # --- checking --------------------------------------------------------------------------
     def run(self, plan, policy, T, frames_limit: int) -> MemoResult:
