@@ -248,9 +248,11 @@ class Search:
         self.seeds = seeds[: config.seeds] if config.seeds else seeds
         if not self.seeds:
             raise ValueError(f"{spec.name}: no evaluation seeds")
-        if config.baseline_scores is not None:
-            given = {int(k) for k in config.baseline_scores}
-            missing = [s for s in self.seeds if s not in given]
+        # the baseline's known scores, by seed (check() vouched for the keys and values)
+        self.known_baseline = None if config.baseline_scores is None else \
+            {int(k): float(v) for k, v in config.baseline_scores.items()}
+        if self.known_baseline is not None:
+            missing = [s for s in self.seeds if s not in self.known_baseline]
             if missing:
                 raise ValueError(f"baseline_scores: no score for seed {missing[0]} of {spec.name}")
         self.stats = SeedStats(self.seeds, learned=config.seed_order == "learned")
@@ -574,10 +576,9 @@ class Search:
         except Exception as exc:
             self._emit("error", program=text, index=BASELINE, seed=None, error=f"parse: {exc}")
             return
-        known = self.cfg.baseline_scores
+        known = self.known_baseline
         if known is not None:
             # deterministic scores: an earlier search's are these rollouts' results
-            known = {int(k): float(v) for k, v in known.items()}
             scores = {s: known[s] for s in self.seeds}
         else:
             scores = self._run_all(pool, text, self.seeds, BASELINE)
