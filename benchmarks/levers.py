@@ -16,8 +16,8 @@ fixed order. Printed per game:
   the engine's own per-frame work (movement, contacts, physics, bookkeeping:
   the rest);
 * settled: the share of frames played after the world stopped changing
-  (the state after a frame bit for bit the state before it, no random draw
-  in it): what an exact "the rest repeats" stop would save;
+  (`Sim.settled`: the state after a frame bit for bit the state before it,
+  no random draw in it): what Episode.run's jump skips;
 * needed: the microseconds per frame at which these rollouts would give the
   paper's laptop's 138 tests per core-second (1e6 / (138 x frames per
   test)), and how far today's frame is from it.
@@ -33,17 +33,15 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from beyond_grid.engine import Episode  # noqa: E402
 from beyond_grid.factory import game_from_source  # noqa: E402
 from beyond_grid.registry import game_names, load_game_spec  # noqa: E402
-from synth.search import SearchConfig, search  # noqa: E402
+from benchmarks.search import baseline_scores, run_config  # noqa: E402
+from synth.search import search  # noqa: E402
 
 PAPER_TESTS_PER_CORE_S = 1.99e6 / (20 * 60 * 12)
-_I64 = np.int64
 
 
 class Clock:
@@ -65,12 +63,9 @@ class Clock:
                 return fn(*a)
             finally:
                 t[part] += pc() - t0
+        # a timed DSL program still reads no frame count (Sim.settled asks)
+        run.frame_blind = hasattr(fn, "source") or getattr(fn, "frame_blind", False)  # type: ignore[attr-defined]
         return run
-
-
-def _key(s):
-    return (s._f.view(_I64).tobytes(), s._i.tobytes(), s.alive.tobytes(), s.contact.tobytes(),
-            s.surface.tobytes(), repr(s.storage), np.float64(s.score).view(_I64).item(), s.n, tuple(s.pending))
 
 
 def timed_factory(clock: Clock):
@@ -105,9 +100,10 @@ def timed_factory(clock: Clock):
 
 
 def _watched(ep: Episode, clock: Clock) -> float:
-    """Episode.run, counting the frames after the world settled."""
+    """Episode.run playing every frame, counting those after the world
+    settled (Sim.settled: what Episode.run now jumps over)."""
     sim, s, limit = ep.sim, ep.sim.state, ep.frames_limit
-    prev, settled_at = _key(s), None
+    settled_at = None
     pc = time.perf_counter
     f0 = s.frame
     while not ep._done and s.frame < limit:
@@ -117,11 +113,8 @@ def _watched(ep: Episode, clock: Clock) -> float:
             sim.died = False
             ep._done = sim.player_count() == 0
         clock.wall += pc() - t0         # the frame, not the watching
-        if settled_at is None:
-            k = _key(s)
-            if k == prev and not s.draws and not s.spawns:
-                settled_at = s.frame
-            prev = k
+        if settled_at is None and not ep._done and sim.settled():
+            settled_at = s.frame
     clock.frames += s.frame - f0
     if settled_at is not None:
         clock.settled += s.frame - settled_at
@@ -130,15 +123,12 @@ def _watched(ep: Episode, clock: Clock) -> float:
 
 def measure(name: str, candidates: int) -> dict:
     spec = load_game_spec(name)
-    pre = search(spec, SearchConfig(max_candidates=0, workers=0, heldout=False, memo_mb=0.0),
-                 game_factory=game_from_source)
-    known = None if pre.baseline is None else {int(k): v for k, v in pre.baseline.scores.items()}
+    known, _ = baseline_scores(spec, 0)
     row: dict = {"game": spec.name, "seeds": len(spec.seeds)}
     for order in ("learned", "fixed"):
         clock = Clock()
-        res = search(spec, SearchConfig(max_candidates=candidates, workers=0, heldout=False, memo_mb=0.0,
-                                        seed_order=order, baseline=known is not None, baseline_scores=known,
-                                        snapshot_every=1e9), game_factory=timed_factory(clock))
+        res = search(spec, run_config(known, max_candidates=candidates, workers=0, memo_mb=0.0, seed_order=order),
+                     game_factory=timed_factory(clock))
         c = res.counters
         tested = max(1, c["tested"])
         row[order] = {"tested": c["tested"], "rollouts_per_test": c["rollouts"] / tested,

@@ -52,6 +52,13 @@ PAPER_ROLLOUTS_PER_TEST = 1.07
 MEMO_MB = 2048.0
 
 
+def run_config(known: dict | None, **kw) -> SearchConfig:
+    """A benchmark search's configuration: no held-out scoring or snapshots,
+    the baseline's `known` scores (baseline_scores) standing for its rollouts."""
+    return SearchConfig(heldout=False, snapshot_every=1e9, baseline=known is not None,
+                        baseline_scores=known, **kw)
+
+
 def baseline_scores(spec, workers: int) -> tuple[dict | None, float]:
     """The game's own policy on every seed, scored once for all of a game's
     runs (its scores are deterministic: each run takes them as given, so no
@@ -65,9 +72,8 @@ def baseline_scores(spec, workers: int) -> tuple[dict | None, float]:
 
 def budget_run(spec, seconds: float, workers: int, memo_mb: float, known: dict | None) -> dict:
     t0 = time.perf_counter()
-    res = search(spec, SearchConfig(minutes=seconds / 60.0, workers=workers, heldout=False, memo_mb=memo_mb,
-                                    baseline=known is not None, baseline_scores=known,
-                                    snapshot_every=1e9), game_factory=game_from_source)
+    res = search(spec, run_config(known, minutes=seconds / 60.0, workers=workers, memo_mb=memo_mb),
+                 game_factory=game_from_source)
     wall = time.perf_counter() - t0
     c = res.counters
     tested = max(1, c["tested"])
@@ -98,9 +104,8 @@ def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
     out = {}
     for memo_mb in (MEMO_MB, 0.0):
         t0 = time.perf_counter()
-        res = search(spec, SearchConfig(max_candidates=candidates, workers=workers, heldout=False,
-                                        memo_mb=memo_mb, baseline=known is not None, baseline_scores=known,
-                                        snapshot_every=1e9), game_factory=game_from_source)
+        res = search(spec, run_config(known, max_candidates=candidates, workers=workers, memo_mb=memo_mb),
+                     game_factory=game_from_source)
         out[memo_mb] = (time.perf_counter() - t0, res)
     (tm, rm), (tp, rp) = out[MEMO_MB], out[0.0]
     same = (rm.best is None and rp.best is None) or (
@@ -116,9 +121,8 @@ def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
 def speedup(spec, candidates: int, known: dict | None) -> dict:
     out = {}
     for w in (1, 2):
-        res = search(spec, SearchConfig(max_candidates=candidates, workers=w, heldout=False,
-                                        baseline=known is not None, baseline_scores=known,
-                                        snapshot_every=1e9), game_factory=game_from_source)
+        res = search(spec, run_config(known, max_candidates=candidates, workers=w),
+                     game_factory=game_from_source)
         out[w] = res
     d1 = out[1].counters["cpu_s"] + out[1].counters["wait_s"]
     d2 = (out[2].counters["cpu_s"] + out[2].counters["wait_s"]) / 2
