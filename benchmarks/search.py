@@ -23,7 +23,10 @@ two-minute budget. Then:
    the same best, per-seed scores, test and rollout counts (they must: the
    memo changes no score).
 3. With `--speedup`: those candidates on 1 worker and on 2 (the pool's
-   scaling), estimated as if each worker had a core.
+   scaling, estimated as if each worker had a core), and the memo's hit
+   rate and the workers' CPU time on each: one worker sees every candidate,
+   as a memo shared by the workers would (or routing each seed's rollouts to
+   one worker), so the difference bounds what sharing could save.
 
 The anchor is the paper's laptop: about 1.99e6 policy tests per game in 20
 minutes on 12 cores, some 138 tests per core-second; search averaged 1.07
@@ -119,14 +122,24 @@ def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
 
 
 def speedup(spec, candidates: int, known: dict | None) -> dict:
+    """The first `candidates` candidates (with the memo) on 1 worker and on 2:
+    the pool's scaling, and what one memo shared by both workers would save.
+    One worker sees every candidate, as a shared memo would: its hit rate and
+    CPU time are what sharing (or routing every rollout of a seed to one
+    worker) could reach at best, for free."""
     out = {}
     for w in (1, 2):
         res = search(spec, run_config(known, max_candidates=candidates, workers=w),
                      game_factory=game_from_source)
-        out[w] = res
-    d1 = out[1].counters["cpu_s"] + out[1].counters["wait_s"]
-    d2 = (out[2].counters["cpu_s"] + out[2].counters["wait_s"]) / 2
-    return {"dedicated_speedup": d1 / max(1e-9, d2)}
+        out[w] = res.counters
+    c1, c2 = out[1], out[2]
+    d1 = c1["cpu_s"] + c1["wait_s"]
+    d2 = (c2["cpu_s"] + c2["wait_s"]) / 2
+    return {"dedicated_speedup": d1 / max(1e-9, d2),
+            "hit_rate_1": c1["memo_hits"] / max(1, c1["rollouts"]),
+            "hit_rate_2": c2["memo_hits"] / max(1, c2["rollouts"]),
+            "cpu_1": c1["cpu_s"], "cpu_2": c2["cpu_s"],
+            "shared_memo_saving": 1.0 - c1["cpu_s"] / max(1e-9, c2["cpu_s"])}
 
 
 def main(argv=None) -> int:
@@ -136,7 +149,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="workers (default 2)")
     ap.add_argument("--candidates", type=int, default=60,
                     help="candidates in the fixed-work comparison (default 60; 0 skips it)")
-    ap.add_argument("--speedup", action="store_true", help="also compare 1 and 2 workers")
+    ap.add_argument("--speedup", action="store_true",
+                    help="also compare 1 and 2 workers (scaling; what a shared memo would save)")
     ap.add_argument("--json", default=None, help="write the rows to this file")
     args = ap.parse_args(argv)
     games = game_names() if args.games == ["all"] else args.games
@@ -175,6 +189,11 @@ def main(argv=None) -> int:
                   f"({w['ratio']:.2f}x wall; worker CPU {w['cpu_plain']:.1f} s vs {w['cpu_memo']:.1f} s, "
                   f"{w['cpu_ratio']:.2f}x; {100 * w['sim_share']:.0f}% of the frames simulated); "
                   f"same results: {'yes' if w['same'] else 'NO'}", flush=True)
+        if "dedicated_speedup" in row:
+            print(f"  1 vs 2 workers, same {args.candidates or 30} candidates: {row['dedicated_speedup']:.2f}x "
+                  f"(a core each); hit rate {row['hit_rate_1']:.3f} on 1 worker, {row['hit_rate_2']:.3f} on 2 "
+                  f"(own memos); worker CPU {row['cpu_1']:.1f} s vs {row['cpu_2']:.1f} s: one shared memo "
+                  f"would save {100 * row['shared_memo_saving']:.1f}% at most", flush=True)
     print("\nsummary (tests per core-second)")
     print(f"{'game':16s} {'memo':>8s} {'no memo':>8s} {'ratio':>6s} {'CPU ratio':>9s} {'hit rate':>8s} "
           f"{'sim/test':>9s} {'us/frame':>8s} {'needed':>7s} {'work CPU':>9s} {'same':>5s}")
