@@ -1,1 +1,1 @@
-(go dir)
+(if (== none cheese) (goto button) (goto cheese))

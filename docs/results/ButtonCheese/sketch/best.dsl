@@ -1,1 +1,1 @@
-(if n (go (left (dir self))) (if (< (distance self cheese) constant) (goto cheese) (goto button)))
+(if n (if (< 0.5 (raydist (from button))) (go (from button)) (if (< (raydist (left (from button))) (raydist (right (from button)))) (go (right (from button))) (go (left (from button))))) (if (< (distance self cheese) 3.5) (goto cheese) (goto button)))

@@ -1,1 +1,1 @@
-(go (dir self))
+(if empty (go (right (dir child))) use)

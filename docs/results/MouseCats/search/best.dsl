@@ -1,0 +1,1 @@
+(go (right (dir self)))
