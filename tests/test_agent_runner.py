@@ -7,6 +7,7 @@ import socket
 import subprocess
 import sys
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
@@ -56,6 +57,7 @@ class FakeModel:
                     self.end_headers()
                     return
                 step = fake.script[n - 1] if n <= len(fake.script) else {"content": "done"}
+                time.sleep(step.get("delay", 0.0))      # a slow model: the reply comes after this
                 if "tool_calls" in step:
                     out = _reply({"content": None, "tool_calls": [_call(nm, a, f"{n}_{k}") for k, (nm, a)
                                                                   in enumerate(step["tool_calls"])]},
@@ -186,7 +188,8 @@ def test_prompt_has_the_game_grammar_objective_and_budget():
 
 
 def test_the_time_budget_ends_the_run(tmp_path):
-    script = [{"tool_calls": [("check", {"policy": POLICY})]}] * 3
+    # each reply takes 50 ms, well past the 6 ms budget: the call in it must be refused
+    script = [{"tool_calls": [("check", {"policy": POLICY})], "delay": 0.05}] * 3
     rc, fake, out, log, summary = _run(tmp_path, script, extra=("--minutes", "0.0001"))
     assert rc == 0 and summary["stopped"] == "time" and summary["tests"] == 0
     assert len(fake.requests) <= 1      # a call made after the budget is refused, not run
