@@ -208,6 +208,9 @@ def load_spec(path) -> GameSpec:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise SpecError(f"{p.name}: cannot read the file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"{p.name}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} "
+                        f"at offset {exc.start})") from None
     return parse_spec(text, p.name)
 
 

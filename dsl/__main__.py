@@ -23,15 +23,30 @@ from dsl.types import SENSOR_TYPES, Type, parse_type
 def read_program(arg: str) -> tuple[str, str]:
     """The text of PROGRAM and where it came from (for error messages)."""
     if arg == "-":
-        return sys.stdin.read(), "<stdin>"
+        raw = getattr(sys.stdin, "buffer", None)     # bytes, so a stray byte is an error, not a U+DCxx
+        try:
+            return _no_bom(raw.read().decode("utf-8") if raw is not None else sys.stdin.read()), "<stdin>"
+        except UnicodeDecodeError as exc:
+            raise DslError(not_utf8(exc), origin="<stdin>") from None
     if arg.startswith("@"):
         path = arg[1:]
         try:
-            with open(path, encoding="utf-8") as fh:
+            with open(path, encoding="utf-8-sig") as fh:     # an editor's byte-order mark is no program text
                 return fh.read(), path
         except OSError as exc:
             raise DslError(f"cannot read program file: {exc.strerror}", origin=path) from None
+        except UnicodeDecodeError as exc:
+            raise DslError(not_utf8(exc), origin=path) from None
     return arg, "program"
+
+
+def _no_bom(text: str) -> str:
+    return text[1:] if text.startswith("\ufeff") else text
+
+
+def not_utf8(exc: UnicodeDecodeError) -> str:
+    """A one-line description of text that is not UTF-8."""
+    return f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start})"
 
 
 def _type(text: str, what: str) -> Type:

@@ -138,6 +138,29 @@ def test_broken_spec_file_is_one_line(tmp_path):
     assert "cone" in r.stderr and r.stderr.count("\n") == 1
 
 
+def test_bytes_that_are_not_utf8_are_one_line(tmp_path):
+    spec = tmp_path / "b8.yaml"
+    spec.write_bytes(b"\x00\xff\xfe")
+    r = run("play", str(spec), "--policy", "trivial")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr == "error: b8.yaml: not UTF-8 text (byte 0xff at offset 1)\n"
+    prog = tmp_path / "p.dsl"
+    prog.write_bytes(b"(goto \xff goal)")
+    r = run("play", "chase", "--policy", f"@{prog}", "--seed-list", "3")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr == f"error: {prog}: not UTF-8 text (byte 0xff at offset 6)\n"
+    r = subprocess.run([sys.executable, "-m", "dsl", "format", "-"], input=b"(goto \xff goal)",
+                       capture_output=True, timeout=60)
+    assert r.returncode == 2 and r.stderr == b"error: <stdin>: not UTF-8 text (byte 0xff at offset 6)\n"
+
+
+def test_a_program_file_may_start_with_a_byte_order_mark(tmp_path):
+    prog = tmp_path / "bom.dsl"
+    prog.write_bytes(b"\xef\xbb\xbf(goto goal)\n")
+    r = run("play", "chase", "--policy", f"@{prog}", "--seed-list", "3")
+    assert r.returncode == 0 and "seed    3" in r.stdout, r.stderr
+
+
 def test_help_on_every_command():
     for cmd in ("games", "describe", "play", "render", "search", "ppo"):
         r = run(cmd, "--help")
