@@ -9,7 +9,7 @@ OUT ?= out
 MINUTES ?= 2
 
 demo: $(VENV)/.installed   ## set up (once), search the default game, write pictures of the result
-	$(BIN)/beyond-grid search MouseCats --minutes $(MINUTES) --out $(OUT)/search/mousecats
+	$(BIN)/beyond-grid search MouseCats --minutes $(MINUTES) --out $(OUT)/search/mousecats --overwrite
 	$(BIN)/beyond-grid render MouseCats --policy @$(OUT)/search/mousecats/best.dsl -o $(OUT)/mousecats.gif
 	@echo "the program: $(OUT)/search/mousecats/best.dsl; pictures: $(OUT)/search/mousecats/best.png, progress.png, $(OUT)/mousecats.gif"
 

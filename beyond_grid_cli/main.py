@@ -7,9 +7,9 @@ engine as a game factory (`beyond_grid.factory.game_from_source`).
     beyond-grid play GAME --policy PROGRAM [--seeds N | --seed-list S,S] [--json] [--trace FILE.jsonl]
     beyond-grid render GAME --policy PROGRAM --seed S -o out.gif|out.mp4|out.png
     beyond-grid search GAME [--minutes M] [--workers W] [--max-size S] [--backend local|ray]
-                            [--address ADDR] [--out DIR] [--resume]
+                            [--address ADDR] [--out DIR] [--resume | --overwrite]
     beyond-grid sketch GAME SKETCH [--max-size N] [--antipattern P ...] [--minutes M] [--workers W]
-                            [--out DIR] [--seeds N]
+                            [--out DIR] [--seeds N] [--resume | --overwrite]
     beyond-grid tool        (JSON-RPC 2.0 on stdin/stdout; docs/agent.md)
     beyond-grid mcp         (the same methods as an MCP server over stdio)
     beyond-grid agent GAME --mode sketching|coding --model M --base-url URL [--minutes 20] [--out DIR]
@@ -322,6 +322,16 @@ def _report(game, recorder, result, no_pictures: bool, headline: str, best_line)
     return 0
 
 
+def _keep_checkpoint(out: str, args) -> None:
+    """A new search does not silently replace an earlier one's checkpoint
+    (its state.json: what --resume goes on from)."""
+    if args.resume and args.overwrite:
+        raise CliError("--resume goes on from --out's state.json and --overwrite replaces it: give one")
+    if not args.resume and not args.overwrite and os.path.exists(os.path.join(out, "state.json")):
+        raise CliError(f"--out {out} holds an earlier search (its state.json): "
+                       f"--resume goes on from it, --overwrite starts afresh in its place")
+
+
 def cmd_search(args) -> int:
     if args.list_antipatterns:
         return _list_antipatterns()
@@ -340,6 +350,7 @@ def cmd_search(args) -> int:
     from synth.record import Recorder
     from synth.search import ResumeError, Search, load_state
     out = args.out or f"out/search/{game.spec.name.lower()}"
+    _keep_checkpoint(out, args)
     state = None
     if args.resume:
         try:
@@ -390,6 +401,7 @@ def cmd_sketch(args) -> int:
     cfg = SearchConfig(minutes=args.minutes, max_size=args.max_size, workers=workers, seeds=args.seeds,
                        snapshot_every=args.snapshot_every)
     out = args.out or f"out/sketch/{game.spec.name.lower()}"
+    _keep_checkpoint(out, args)
     state = None
     if args.resume:
         try:
@@ -611,6 +623,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="go on from the interrupted (or killed) search in --out (its state.json); "
                         "give the same options; --minutes is this run's budget")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start afresh even where --out holds an earlier search's state.json "
+                        "(without it, or --resume, that is refused)")
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
     p.add_argument("--seed-order", choices=("learned", "fixed"), default="learned",
                    help="run each candidate's seeds hardest first (learned) or in order")
@@ -646,13 +661,19 @@ def build_parser() -> argparse.ArgumentParser:
                         "also the plain phase's bound, default the game's)")
     p.add_argument("--antipattern", action="append", default=[], metavar="P",
                    help="a pattern (DSL text, may use #0) no fragment may contain (repeatable)")
-    p.add_argument("--minutes", type=float, default=None, help="time budget (default: until done)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default 0: in this process)")
+    p.add_argument("--minutes", type=float, default=None,
+                   help="time budget (default: until done; with --auto: 20, or none with --max-sketches)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default 0: in this process; with --auto: one per core)")
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
-    p.add_argument("--out", default=None, help="output directory (default out/sketch/GAME)")
+    p.add_argument("--out", default=None,
+                   help="output directory (default out/sketch/GAME; with --auto: out/autosketch/GAME)")
     p.add_argument("--resume", action="store_true",
                    help="go on from the interrupted (or killed) sketch search in --out (its state.json); "
                         "give the same sketch and options; --minutes is this run's budget")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start afresh even where --out holds an earlier sketch search's state.json "
+                        "(without it, or --resume, that is refused)")
     p.add_argument("--snapshot-every", type=float, default=10.0, help="seconds between progress lines")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     a = p.add_argument_group("--auto")

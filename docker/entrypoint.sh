@@ -5,7 +5,7 @@
 set -e
 if [ "$#" -eq 0 ] || [ "$1" = "demo" ]; then
     out="${OUT:-out}"
-    beyond-grid search MouseCats --minutes "${MINUTES:-2}" --out "$out/search/mousecats"
+    beyond-grid search MouseCats --minutes "${MINUTES:-2}" --out "$out/search/mousecats" --overwrite
     beyond-grid render MouseCats --policy "@$out/search/mousecats/best.dsl" -o "$out/mousecats.gif"
     echo "the program: $out/search/mousecats/best.dsl; pictures: $out/search/mousecats/best.png, progress.png, $out/mousecats.gif"
     exit 0

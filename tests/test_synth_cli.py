@@ -50,6 +50,24 @@ def test_search_writes_history_best_and_pictures(tmp_path):
             assert im.size[0] > 100
 
 
+def test_a_rerun_does_not_replace_a_checkpoint_unless_told(tmp_path):
+    out = tmp_path / "run"
+    small = ["--max-size", "3", "--seeds", "1", "--workers", "0", "--no-heldout", "--no-pictures",
+             "--out", str(out)]
+    assert run("search", "ButtonCats", *small).returncode == 0
+    before = {f: (out / f).read_bytes() for f in ("state.json", "history.jsonl", "summary.json")}
+    for cmd in (["search", "ButtonCats", *small],
+                ["sketch", "ButtonCats", "(if n HOLE (goto button))", "--seeds", "1", "--out", str(out)],
+                ["search", "ButtonCats", *small, "--resume", "--overwrite"]):
+        r = run(*cmd)
+        assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1, r.stderr
+        assert "--resume" in r.stderr and "--overwrite" in r.stderr
+        assert {f: (out / f).read_bytes() for f in before} == before       # nothing touched
+    r = run("search", "ButtonCats", *small, "--overwrite")
+    assert r.returncode == 0, r.stderr
+    assert records(out)[0]["event"] == "start" and not records(out)[0].get("resumed")
+
+
 @pytest.mark.parametrize("args, fragment", [
     (["search", "NoSuchGame", "--max-size", "3"], "unknown game"),
     (["search", "MouseCats", "--workers", "-1", "--max-size", "3"], "--workers"),
