@@ -102,8 +102,14 @@ class Tool:
         if isinstance(v, int) and not isinstance(v, bool):
             if v < 1:
                 raise _params_error(f"{p.method}: 'seeds' must be at least 1, got {v}")
+            if v > len(every):
+                raise _params_error(f"{p.method}: 'seeds' {v}: {game.spec.name} has {len(every)} evaluation "
+                                    f"seeds (a list names any others)")
             return every[:v]
         if isinstance(v, list) and v and all(isinstance(s, int) and not isinstance(s, bool) for s in v):
+            twice = sorted({s for s in v if v.count(s) > 1})
+            if twice:
+                raise _params_error(f"{p.method}: 'seeds': seed {twice[0]} is given more than once")
             return list(v)
         raise _params_error(f"{p.method}: 'seeds' must be a count (the first N evaluation seeds) "
                             f"or a non-empty list of integers")
@@ -166,9 +172,12 @@ class Tool:
                            workers=0, seeds=seeds)
         try:
             cfg.check()
+            if seeds is not None and seeds > len(game.spec.eval_seeds):
+                raise ValueError(f"--seeds {seeds}: {game.spec.name} has {len(game.spec.eval_seeds)} "
+                                 f"evaluation seeds")
         except ValueError as exc:
             raise _params_error(f"sketch: {exc}".replace("--max-size", "max_size")
-                                .replace("--minutes", "minutes").replace("--seeds", "seeds")) from None
+                                .replace("--minutes", "minutes").replace("--seeds", "'seeds'")) from None
         res = SketchSearch(game.spec, text, cfg, tuple(anti), None, game_from_source).run()
         return {"sketch": res.sketch, "hole": res.hole, "binder": res.binder, "max_size": res.max_size,
                 "best": [{"size": r["size"], "fragment": r["fragment"], "fragment_size": r["fragment_size"],

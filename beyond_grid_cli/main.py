@@ -66,6 +66,9 @@ def _seed_list(game, n: int | None, seeds: str | None) -> list[int]:
             raise CliError(f"--seed-list: expected comma-separated integers, got '{seeds}'") from None
         if not out:
             raise CliError("--seed-list is empty")
+        twice = sorted({x for x in out if out.count(x) > 1})
+        if twice:
+            raise CliError(f"--seed-list: seed {twice[0]} is given more than once (it would count twice)")
         return out
     all_seeds = game.spec.eval_seeds
     if n is None:
@@ -322,6 +325,13 @@ def _report(game, recorder, result, no_pictures: bool, headline: str, best_line)
     return 0
 
 
+def _seed_count(game, n: int | None) -> None:
+    """--seeds of a search or sketch: at most the game's evaluation seeds
+    (checked before anything is written)."""
+    if n is not None and n > len(game.spec.eval_seeds):
+        raise CliError(f"--seeds {n}: {game.spec.name} has {len(game.spec.eval_seeds)} evaluation seeds")
+
+
 def _keep_checkpoint(out: str, args) -> None:
     """A new search does not silently replace an earlier one's checkpoint
     (its state.json: what --resume goes on from)."""
@@ -350,6 +360,7 @@ def cmd_search(args) -> int:
     from synth.record import Recorder
     from synth.search import ResumeError, Search, load_state
     out = args.out or f"out/search/{game.spec.name.lower()}"
+    _seed_count(game, args.seeds)
     _keep_checkpoint(out, args)
     state = None
     if args.resume:
@@ -363,7 +374,7 @@ def cmd_search(args) -> int:
         raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
     try:
         run = Search(game.spec, cfg, recorder, game_from_source, checkpoint=recorder.checkpoint, resume=state)
-    except ResumeError as exc:
+    except (ResumeError, ValueError) as exc:
         raise CliError(str(exc)) from None
     budget = f"{cfg.minutes:g} min" if cfg.minutes else "no time limit"
     bound = f", sizes up to {cfg.max_size}" if cfg.max_size else ""
@@ -401,6 +412,7 @@ def cmd_sketch(args) -> int:
     cfg = SearchConfig(minutes=args.minutes, max_size=args.max_size, workers=workers, seeds=args.seeds,
                        snapshot_every=args.snapshot_every)
     out = args.out or f"out/sketch/{game.spec.name.lower()}"
+    _seed_count(game, args.seeds)
     _keep_checkpoint(out, args)
     state = None
     if args.resume:
@@ -468,6 +480,7 @@ def _cmd_autosketch(args) -> int:
                       sketch_seconds=args.sketch_seconds, max_sketches=args.max_sketches,
                       parents=args.parents, reference=not args.no_reference)
     out = args.out or f"out/autosketch/{game.spec.name.lower()}"
+    _seed_count(game, args.seeds)
     try:
         cfg.check()
         run = AutoSketch(game.spec, cfg, auto, None, game_from_source)

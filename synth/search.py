@@ -245,6 +245,8 @@ class Search:
         self.store = Store(g, self.matcher, max_length=g.max_length)
         self.filter = CandidateFilter(g)
         seeds = list(spec.seeds)
+        if config.seeds and config.seeds > len(seeds):
+            raise ValueError(f"--seeds {config.seeds}: {spec.name} has {len(seeds)} evaluation seeds")
         self.seeds = seeds[: config.seeds] if config.seeds else seeds
         if not self.seeds:
             raise ValueError(f"{spec.name}: no evaluation seeds")

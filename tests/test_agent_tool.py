@@ -92,6 +92,15 @@ def test_sketch(tool):
     assert "hole" in error(tool, "sketch", {"game": GAME, "sketch": POLICY, "max_size": 3})
     assert "max_size" in error(tool, "sketch", {"game": GAME, "sketch": ROOT, "max_size": 0})
     assert "antipatterns" in error(tool, "sketch", {"game": GAME, "sketch": ROOT, "antipatterns": "x"})
+    assert "'seeds' 99: ButtonCheese has 50 evaluation seeds" in error(
+        tool, "sketch", {"game": GAME, "sketch": ROOT, "max_size": 2, "seeds": 99})
+
+
+def test_seed_counts_beyond_the_game_and_repeated_seeds_are_refused(tool):
+    assert "'seeds' 100: ButtonCheese has 50 evaluation seeds" in error(
+        tool, "evaluate", {"game": GAME, "policy": POLICY, "seeds": 100})
+    assert "seed 3 is given more than once" in error(tool, "evaluate", {"game": GAME, "policy": POLICY,
+                                                                        "seeds": [3, 4, 3]})
 
 
 def test_render(tool, tmp_path):
