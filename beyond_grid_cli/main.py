@@ -33,6 +33,7 @@ from dsl import DslError
 from dsl.__main__ import read_program
 
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130    # the shell's code for a program ended by SIGINT
 COUNTS_MAX_SIZE = 16
 
 
@@ -312,6 +313,11 @@ def _report(game, recorder, result, no_pictures: bool, headline: str, best_line)
     files = recorder.finish(result, draw, picture=not no_pictures)
     print(headline)
     b = result.best
+    base = getattr(result, "baseline", None)
+    if base is not None and (b is None or (b.source != "baseline" and base.score > b.score)):
+        # a baseline longer than the size bound is scored but, as in the original, is never the best
+        print(f"(the game file's own policy, size {base.size}, scored min {base.score:g}: it is longer "
+              f"than the size bound, so it is not a candidate; docs/search.md, section 5)")
     if b is None:
         print("no candidate was scored")
     else:
@@ -322,7 +328,13 @@ def _report(game, recorder, result, no_pictures: bool, headline: str, best_line)
             h = result.heldout
             print(f"  held-out seeds min {h['min']:g}  mean {h['mean']:.2f}  over {len(h['seeds'])}")
     print("wrote " + ", ".join(files))
-    return 0
+    return _status(result)
+
+
+def _status(result) -> int:
+    """0, or 130 (the shell's code for SIGINT) for a search ended by Ctrl-C:
+    its files are written, but a script can tell it from a finished one."""
+    return EXIT_INTERRUPTED if result.stopped == "interrupted" else 0
 
 
 def _seed_count(game, n: int | None) -> None:
@@ -444,7 +456,7 @@ def cmd_sketch(args) -> int:
         print(f"{row['size']:3d}  score {row['score']:g}  {row['policy']}  "
               f"HOLE = {row['fragment']} (size {row['fragment_size']})")
     print("wrote " + ", ".join(files))
-    return 0
+    return _status(result)
 
 
 def _cmd_autosketch(args) -> int:
@@ -762,7 +774,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         # the reader went away (`... | head`): stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

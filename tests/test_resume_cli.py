@@ -84,7 +84,7 @@ def test_interrupted_search_resumes_to_the_same_result(tmp_path, whole, sig):
     wait_for_bests(out, 2, proc)
     proc.send_signal(sig)
     finish(proc)
-    assert proc.returncode == (0 if sig == signal.SIGINT else -signal.SIGKILL)
+    assert proc.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL)
     before = events(out)
     state = json.loads((out / "state.json").read_text())
     assert 0 < state["settled"] < whole[2]

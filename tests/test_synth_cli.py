@@ -120,7 +120,7 @@ def test_ctrl_c_ends_cleanly_with_everything_written(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 0, stderr
+    assert proc.returncode == 130, stderr      # everything written, and a script can tell
     recs = records(out)
     assert recs[-1]["event"] == "end" and recs[-1]["stopped"] == "interrupted"
     assert (out / "best.dsl").read_text().strip() == recs[-1]["best_program"]
