@@ -418,6 +418,9 @@ def cmd_sketch(args) -> int:
         return _cmd_autosketch(args)
     if args.sketch is None:
         raise CliError("sketch: give a SKETCH (program text with a HOLE, or @file), or --auto")
+    given = [opt for dest, (opt, default) in args.auto_only.items() if getattr(args, dest) != default]
+    if given:
+        raise CliError(f"sketch: {given[0]} is an --auto option (this sketch search would ignore it)")
     game = _game(args.game)
     text, _ = read_program(args.sketch)
     workers = 0 if args.workers is None else args.workers
@@ -715,12 +718,22 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--no-reference", action="store_true", help="do not score the game's reference policy first")
     a.add_argument("--no-heldout", action="store_true", help="skip scoring the best on held-out seeds")
     a.add_argument("--no-pictures", action="store_true", help="skip best.png")
-    p.set_defaults(fn=cmd_sketch)
+    # what a sketch without --auto must leave alone (it would be ignored there; skipping the
+    # held-out scores or the picture it never makes is harmless)
+    p.set_defaults(fn=cmd_sketch, auto_only={x.dest: (x.option_strings[0], x.default) for x in a._group_actions
+                                             if x.dest not in ("no_heldout", "no_pictures")})
 
-    p = sub.add_parser("tool", help="JSON-RPC 2.0 tool on stdin/stdout for agents (docs/agent.md)")
+    p = sub.add_parser("tool", help="JSON-RPC 2.0 tool on stdin/stdout for agents (docs/agent.md)",
+                       description="Reads JSON-RPC 2.0 requests, one per line, on stdin and answers each on "
+                                   "stdout, until stdin ends. Methods: games, describe, check, evaluate, "
+                                   "sketch, render (docs/agent.md section 2; a bad request gets a JSON-RPC "
+                                   "error, and the tool goes on).")
     p.set_defaults(fn=cmd_tool)
 
-    p = sub.add_parser("mcp", help="the tool's methods as an MCP server over stdio (docs/agent.md)")
+    p = sub.add_parser("mcp", help="the tool's methods as an MCP server over stdio (docs/agent.md)",
+                       description="The tool's six methods as MCP tools, served over stdio with the official "
+                                   "MCP SDK (the agents extra), for an agent such as the Codex CLI or Claude "
+                                   "Code (docs/agent.md section 3).")
     p.set_defaults(fn=cmd_mcp)
 
     p = sub.add_parser("agent", help="run an LLM agent on a game: agentic sketching or the coding agent",
@@ -729,8 +742,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "best the tool scored is kept (docs/agent.md sections 4-7).")
     p.add_argument("game", nargs="?", help="game name or spec file")
     p.add_argument("--mode", choices=("sketching", "sketch", "coding"), default="sketching",
-                   help="sketching (or sketch): check, evaluate, sketch, describe; coding (the baseline): "
-                        "check, evaluate")
+                   help="sketching (or sketch; the default): check, evaluate, sketch, describe; coding "
+                        "(the baseline): check, evaluate")
     p.add_argument("--agent", choices=("openai", "codex", "claude"), default="openai",
                    help="openai: a chat-completions loop (--model, --base-url); codex: `codex exec`; "
                         "claude: `claude -p` (default openai)")

@@ -117,6 +117,8 @@ def test_render_writes_a_picture(tmp_path, suffix):
     (("search", "chase", "--seeds", "500", "--out", "/tmp/never-made"), "--seeds 500: Chase has 50 evaluation"),
     (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--seeds", "500"),
      "--seeds 500: Chase has 50 evaluation"),
+    (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--max-sketches", "3"),
+     "--max-sketches is an --auto option"),
     (("render", "chase", "--policy", "reference", "--frame", "-5", "-o", "x.png"), "--frame must be at least 1"),
     (("search", "chase", "--min-size", "9", "--max-size", "3"), "nothing to search"),
     (("render", "chase", "--policy", "reference", "-o", "x.jpg"), "must end in .gif, .mp4 or .png"),
@@ -166,6 +168,8 @@ def test_a_program_file_may_start_with_a_byte_order_mark(tmp_path):
 
 
 def test_help_on_every_command():
-    for cmd in ("games", "describe", "play", "render", "search", "ppo"):
+    for cmd in ("games", "describe", "play", "render", "search", "sketch", "tool", "mcp", "agent", "ppo"):
         r = run(cmd, "--help")
         assert r.returncode == 0 and "usage:" in r.stdout
+        if cmd in ("tool", "mcp"):      # says what it does, not only its usage line
+            assert "stdin" in r.stdout or "stdio" in r.stdout
