@@ -208,8 +208,10 @@ def test_holes_only_in_sketches_and_never_compiled():
         check(parse("(go HOLE:float)"), sketch, Type.ACTION)
     with pytest.raises(DslError, match="hole cannot be compiled"):
         compile_expr(node, sketch)
+    with pytest.raises(DslError, match=r"a hole \(HOLE\) is only allowed in a sketch"):
+        parse("(go HOLE)")          # a sketch reads a bare HOLE itself (synth.sketch)
     with pytest.raises(DslError, match="a hole needs a type"):
-        parse("(go HOLE)")
+        parse("(go HOLE:colour)")
     # a name like HOLEY is an ordinary name
     env = Env(names={"HOLEY": (0, Type.OBJECT)})
     assert check(parse("(goto HOLEY)"), env, Type.ACTION) is Type.ACTION
