@@ -57,12 +57,43 @@ def call_tool(tool, method: str, params: dict):
                           structuredContent=result, isError=False)
 
 
+def _arguments_problem(method: str, err) -> str:
+    """A pydantic ValidationError of a tool's arguments as one line, as the
+    JSON-RPC tool words its own ("check: 'policy' is required")."""
+    by_name: dict[str, list[str]] = {}
+    for e in err.errors():
+        loc = e.get("loc") or ("arguments",)
+        msgs = by_name.setdefault(str(loc[0]), [])      # a union's alternatives: one name, several messages
+        msg = "is required" if e.get("type") == "missing" else " ".join(str(e.get("msg", "is invalid")).split())
+        if msg not in msgs:
+            msgs.append(msg)
+    return f"{method}: " + "; ".join(f"'{name}' is required" if msgs == ["is required"]
+                                     else f"'{name}': {' or '.join(msgs)}" for name, msgs in by_name.items())
+
+
+def _fastmcp(name: str):
+    """A FastMCP server whose argument errors are one line (FastMCP's own
+    text is pydantic's several-line report)."""
+    from mcp.server.fastmcp import FastMCP
+    from mcp.server.fastmcp.exceptions import ToolError
+    from pydantic import ValidationError
+
+    class Server(FastMCP):
+        async def call_tool(self, name, arguments):
+            try:
+                return await super().call_tool(name, arguments)
+            except ToolError as err:
+                if isinstance(err.__cause__, ValidationError):
+                    raise ToolError(_arguments_problem(name, err.__cause__)) from None
+                raise
+    return Server(name)
+
+
 def build_server(tool: Tool | None = None):
     """The FastMCP server with the six tools."""
-    from mcp.server.fastmcp import FastMCP
     from mcp.types import CallToolResult
     tool = Tool() if tool is None else tool
-    server = FastMCP("beyond-grid")
+    server = _fastmcp("beyond-grid")
 
     def games() -> CallToolResult:
         return call_tool(tool, "games", {})
@@ -106,9 +137,8 @@ SESSION_DOCS = {
 def build_session_server(session):
     """The FastMCP server of one session (agent_tools.session.Session): its
     mode's tools, with the game and seeds fixed by the session."""
-    from mcp.server.fastmcp import FastMCP
     from mcp.types import CallToolResult, ToolAnnotations
-    server = FastMCP(SERVER_NAME)
+    server = _fastmcp(SERVER_NAME)
 
     def check(policy: str) -> CallToolResult:
         return call_tool(session, "check", {"policy": policy})

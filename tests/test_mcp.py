@@ -35,6 +35,9 @@ def _session_calls():
                     out["bad"] = await session.call_tool("check", {"game": GAME, "policy": "(go goal"})
                     out["effect"] = await session.call_tool("check", {"game": GAME, "policy": "(reward 1)"})
                     out["nogame"] = await session.call_tool("describe", {"game": "NoSuchGame"})
+                    out["missing"] = await session.call_tool("check", {"game": GAME})
+                    out["mistyped"] = await session.call_tool("evaluate", {"game": GAME, "policy": POLICY,
+                                                                           "seeds": "x"})
         return out
     return anyio.run(go)
 
@@ -71,7 +74,8 @@ def test_results_are_the_tools(calls):
 
 
 def test_errors_are_tool_errors_with_one_line(calls):
-    for key, part in (("bad", "policy:"), ("effect", "effect"), ("nogame", "NoSuchGame")):
+    for key, part in (("bad", "policy:"), ("effect", "effect"), ("nogame", "NoSuchGame"),
+                      ("missing", "check: 'policy' is required"), ("mistyped", "evaluate: 'seeds")):
         res = calls[key]
         assert res.isError, res
         msg = res.content[0].text
