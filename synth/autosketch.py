@@ -44,6 +44,9 @@ from synth.search import Best, Search, SearchConfig, SearchResult
 from synth.sketch import SketchError, SketchSearch, _env
 
 DEFAULT_HOLE_SIZES = (4, 6, 8)
+# no fragment may hold a constant condition: a hole punched where a condition was, filled with true
+# or false, leaves a dead branch in the program (the plain search's if-condition rule, for holes)
+CONSTANT_CONDITIONS = ("true", "false")
 
 
 @dataclass
@@ -290,7 +293,7 @@ class AutoSketch(Search):
             sub_cfg = replace(cfg, minutes=None, max_size=bound, workers=0, max_candidates=None,
                               backend="serial")
             try:
-                sub = SketchSearch(self.spec, text, sub_cfg, (), None, self.game_factory)
+                sub = SketchSearch(self.spec, text, sub_cfg, CONSTANT_CONDITIONS, None, self.game_factory)
             except (SketchError, DslError, ValueError):
                 continue
             rec = {"n": len(self.sketches) + 1, "sketch": to_text(sub.sk.node), "hole": str(sub.sk.type),
