@@ -62,6 +62,23 @@ def _compose_node(self, parent, index):
 _Loader.compose_node = _compose_node     # type: ignore[method-assign]
 
 
+def _construct_mapping(self, node, deep=False):
+    """A key given twice is an error (PyYAML keeps the last silently: a
+    second `frames:` would quietly win)."""
+    seen = set()
+    for key_node, _value in node.value:
+        if isinstance(key_node, yaml.ScalarNode):
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"the key '{key}' is given twice",
+                                                        key_node.start_mark)
+            seen.add(key)
+    return yaml.SafeLoader.construct_mapping(self, node, deep)
+
+
+_Loader.construct_mapping = _construct_mapping     # type: ignore[method-assign]
+
+
 def load_yaml(text: str, file: str) -> Any:
     if len(text) > MAX_SPEC_BYTES:
         raise SpecError(f"{file}: the spec is {len(text)} characters long; at most {MAX_SPEC_BYTES}")

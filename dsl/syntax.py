@@ -198,7 +198,10 @@ def parse(text: str, origin: str = "program") -> Node:
                 fail(f"a tile code is one character in quotes, as in \"E\" (got {tok})", line, col)
             return tile_code(body, pos)
         if _NUMBER.match(tok):
-            return number(float(tok), pos)
+            v = float(tok)
+            if not math.isfinite(v):        # 1e400: refused rather than read as infinity (docs/fidelity.md)
+                fail(f"the number {tok} is too large", line, col)
+            return number(v, pos)
         if tok in _SELF_SUGAR:
             return form(tok, [], pos)
         return Node(tok, pos=pos)

@@ -212,6 +212,8 @@ def test_holes_only_in_sketches_and_never_compiled():
         parse("(go HOLE)")          # a sketch reads a bare HOLE itself (synth.sketch)
     with pytest.raises(DslError, match="a hole needs a type"):
         parse("(go HOLE:colour)")
+    with pytest.raises(DslError, match="the number 1e400 is too large"):
+        parse("(< 1e400 (distance self goal))")
     # a name like HOLEY is an ordinary name
     env = Env(names={"HOLEY": (0, Type.OBJECT)})
     assert check(parse("(goto HOLEY)"), env, Type.ACTION) is Type.ACTION

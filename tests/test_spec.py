@@ -296,6 +296,7 @@ def test_ill_typed_scripts_name_file_path_and_problem(old, new, where, what):
 def test_yaml_and_file_errors_are_one_line(tmp_path):
     msg = error("name: [unclosed\n")
     assert "not valid YAML" in msg
+    assert "line 2, column 1: not valid YAML: the key 'name' is given twice" in error("name: A\nname: B\n")
     assert "missing required key 'templates'" in error("name: Tiny\nplayer: Bot\n")
     assert "templates: a game needs at least one template" in error("name: Tiny\nplayer: Bot\ntemplates: {}\n")
     from beyond_grid.spec import load_spec
