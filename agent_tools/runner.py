@@ -102,6 +102,8 @@ class AgentRun:
         every = list(self.spec.eval_seeds)
         if self.seeds is not None and self.seeds < 1:
             raise AgentError(f"--seeds must be at least 1, got {self.seeds}")
+        if self.seeds is not None and self.seeds > len(every):
+            raise AgentError(f"--seeds {self.seeds}: {self.spec.name} has {len(every)} evaluation seeds")
         self.seed_list = every if self.seeds is None else every[:self.seeds]
         self.calls = 0
         self.tests = 0

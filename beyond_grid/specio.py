@@ -67,7 +67,8 @@ def _construct_mapping(self, node, deep=False):
     second `frames:` would quietly win)."""
     seen = set()
     for key_node, _value in node.value:
-        if isinstance(key_node, yaml.ScalarNode):
+        # (a merge key `<<` is PyYAML's to flatten: an explicit key may override a merged one)
+        if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
             key = self.construct_object(key_node, deep=deep)
             if key in seen:
                 raise yaml.constructor.ConstructorError(None, None, f"the key '{key}' is given twice",

@@ -496,6 +496,10 @@ def _cmd_autosketch(args) -> int:
                       parents=args.parents, reference=not args.no_reference)
     out = args.out or f"out/autosketch/{game.spec.name.lower()}"
     _seed_count(game, args.seeds)
+    _keep_checkpoint(out, args)
+    stale = os.path.join(out, "state.json")
+    if args.overwrite and os.path.exists(stale):
+        os.remove(stale)        # an auto sketch keeps no checkpoint: the old one would not match its history
     try:
         cfg.check()
         run = AutoSketch(game.spec, cfg, auto, None, game_from_source)

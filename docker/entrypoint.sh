@@ -5,7 +5,8 @@
 set -e
 if [ "$#" -eq 0 ] || [ "$1" = "demo" ]; then
     out="${OUT:-out}"
-    beyond-grid search MouseCats --minutes "${MINUTES:-2}" --out "$out/search/mousecats" --overwrite
+    # a Ctrl-C ends the search with its files written (status 130): draw what it found so far
+    beyond-grid search MouseCats --minutes "${MINUTES:-2}" --out "$out/search/mousecats" --overwrite || [ $? -eq 130 ]
     beyond-grid render MouseCats --policy "@$out/search/mousecats/best.dsl" -o "$out/mousecats.gif"
     echo "the program: $out/search/mousecats/best.dsl; pictures: $out/search/mousecats/best.png, progress.png, $out/mousecats.gif"
     exit 0

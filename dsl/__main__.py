@@ -31,22 +31,29 @@ def read_program(arg: str) -> tuple[str, str]:
     if arg.startswith("@"):
         path = arg[1:]
         try:
-            with open(path, encoding="utf-8-sig") as fh:     # an editor's byte-order mark is no program text
-                return fh.read(), path
+            with open(path, "rb") as fh:
+                data = fh.read()
         except OSError as exc:
             raise DslError(f"cannot read program file: {exc.strerror}", origin=path) from None
+        bom = len(BOM) if data.startswith(BOM) else 0      # an editor's byte-order mark is no program text
+        try:
+            return data[bom:].decode("utf-8"), path
         except UnicodeDecodeError as exc:
-            raise DslError(not_utf8(exc), origin=path) from None
+            raise DslError(not_utf8(exc, bom), origin=path) from None
     return arg, "program"
+
+
+BOM = b"\xef\xbb\xbf"
 
 
 def _no_bom(text: str) -> str:
     return text[1:] if text.startswith("\ufeff") else text
 
 
-def not_utf8(exc: UnicodeDecodeError) -> str:
-    """A one-line description of text that is not UTF-8."""
-    return f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start})"
+def not_utf8(exc: UnicodeDecodeError, skipped: int = 0) -> str:
+    """A one-line description of text that is not UTF-8 (`skipped`: bytes
+    before the decoded part, so the offset is the file's)."""
+    return f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start + skipped})"
 
 
 def _type(text: str, what: str) -> Type:

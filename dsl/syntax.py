@@ -185,8 +185,9 @@ def parse(text: str, origin: str = "program") -> Node:
         if tok == HOLE or tok.startswith(HOLE + ":"):
             _, _, tname = tok.partition(":")
             t = parse_type(tname) if tname else None
-            if t is None and not tname:     # a sketch reads a bare HOLE before this: here it is a policy
-                fail(f"a hole ({HOLE}) is only allowed in a sketch (beyond-grid sketch)", line, col)
+            if tok == HOLE:                 # a sketch search reads a bare HOLE before this
+                fail(f"a bare {HOLE} is read only by a sketch search (beyond-grid sketch, the tool's "
+                     f"sketch); elsewhere a hole is {HOLE}:type, as {HOLE}:vector", line, col)
             if t is None:
                 fail(f"a hole needs a type, as in {HOLE}:vector (got '{tok}')", line, col)
             return Node(HOLE, hole=t, pos=pos)

@@ -187,6 +187,13 @@ def test_prompt_has_the_game_grammar_objective_and_budget():
     assert "sketch(" not in c and "evaluate(policy)" in c
 
 
+def test_more_seeds_than_the_game_has_is_one_line(tmp_path, capsys):
+    rc = main(["agent", GAME, "--mode", "coding", "--model", "m", "--base-url", "http://127.0.0.1:9/v1",
+               "--api-key", "dummy", "--seeds", "500", "--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err == "error: --seeds 500: ButtonCheese has 50 evaluation seeds\n", err
+
+
 def test_the_time_budget_ends_the_run(tmp_path):
     # each reply takes 50 ms, well past the 6 ms budget: the call in it must be refused
     script = [{"tool_calls": [("check", {"policy": POLICY})], "delay": 0.05}] * 3

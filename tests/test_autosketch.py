@@ -39,6 +39,18 @@ def first(spec):
     return run(spec)
 
 
+def test_no_fragment_is_a_constant_condition(spec):
+    # a bool hole filled with true or false would leave a dead branch in the program
+    from synth.autosketch import CONSTANT_CONDITIONS
+    from synth.sketch import SketchSearch
+    sk = "(if HOLE:bool (goto button) (goto cheese))"
+    cfg = SearchConfig(seeds=1, workers=0, heldout=False, max_size=1)
+    free = SketchSearch(spec, sk, cfg, (), None, game_from_source).run()
+    kept = SketchSearch(spec, sk, cfg, CONSTANT_CONDITIONS, None, game_from_source).run()
+    assert kept.tested == free.tested - 2 >= 1          # n alone; without the rule also true and false
+    assert all(r["fragment"] not in ("true", "false") for r in kept.by_size)
+
+
 def test_sketches_are_typed_holes_at_every_subterm_then_branches(spec):
     node = parse(POLICY)
     types = frozenset(search_grammar(spec).types)

@@ -114,11 +114,13 @@ def test_render_writes_a_picture(tmp_path, suffix):
     (("play", "chase", "--policy", "reference", "--seeds", "100"), "has 50 evaluation seeds"),
     (("play", "chase", "--policy", "reference", "--seed-list", ""), "--seed-list is empty"),
     (("play", "chase", "--policy", "reference", "--seed-list", "3,4,3"), "seed 3 is given more than once"),
-    (("search", "chase", "--seeds", "500", "--out", "/tmp/never-made"), "--seeds 500: Chase has 50 evaluation"),
-    (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--seeds", "500"),
+    # (small budgets and a throwaway --out, so that a regression fails fast instead of searching)
+    (("search", "chase", "--seeds", "500", "--max-size", "2", "--minutes", "0.01", "--out", "/tmp/never-made"),
      "--seeds 500: Chase has 50 evaluation"),
-    (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--max-sketches", "3"),
-     "--max-sketches is an --auto option"),
+    (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--seeds", "500", "--max-size", "2",
+      "--minutes", "0.01", "--out", "/tmp/never-made"), "--seeds 500: Chase has 50 evaluation"),
+    (("sketch", "chase", "(if (< 1 (distance self goal)) HOLE (goto goal))", "--max-sketches", "3",
+      "--max-size", "2", "--minutes", "0.01", "--out", "/tmp/never-made"), "--max-sketches is an --auto option"),
     (("render", "chase", "--policy", "reference", "--frame", "-5", "-o", "x.png"), "--frame must be at least 1"),
     (("search", "chase", "--min-size", "9", "--max-size", "3"), "nothing to search"),
     (("render", "chase", "--policy", "reference", "-o", "x.jpg"), "must end in .gif, .mp4 or .png"),
@@ -155,6 +157,9 @@ def test_bytes_that_are_not_utf8_are_one_line(tmp_path):
     r = run("play", "chase", "--policy", f"@{prog}", "--seed-list", "3")
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr == f"error: {prog}: not UTF-8 text (byte 0xff at offset 6)\n"
+    prog.write_bytes(b"\xef\xbb\xbf(goto \xff goal)")          # the offset is the file's, mark included
+    r = run("play", "chase", "--policy", f"@{prog}", "--seed-list", "3")
+    assert r.stderr == f"error: {prog}: not UTF-8 text (byte 0xff at offset 9)\n"
     r = subprocess.run([sys.executable, "-m", "dsl", "format", "-"], input=b"(goto \xff goal)",
                        capture_output=True, timeout=60)
     assert r.returncode == 2 and r.stderr == b"error: <stdin>: not UTF-8 text (byte 0xff at offset 6)\n"

@@ -208,8 +208,10 @@ def test_holes_only_in_sketches_and_never_compiled():
         check(parse("(go HOLE:float)"), sketch, Type.ACTION)
     with pytest.raises(DslError, match="hole cannot be compiled"):
         compile_expr(node, sketch)
-    with pytest.raises(DslError, match=r"a hole \(HOLE\) is only allowed in a sketch"):
+    with pytest.raises(DslError, match="a bare HOLE is read only by a sketch search"):
         parse("(go HOLE)")          # a sketch reads a bare HOLE itself (synth.sketch)
+    with pytest.raises(DslError, match="a hole needs a type"):
+        parse("(go HOLE:)")
     with pytest.raises(DslError, match="a hole needs a type"):
         parse("(go HOLE:colour)")
     with pytest.raises(DslError, match="the number 1e400 is too large"):

@@ -297,6 +297,8 @@ def test_yaml_and_file_errors_are_one_line(tmp_path):
     msg = error("name: [unclosed\n")
     assert "not valid YAML" in msg
     assert "line 2, column 1: not valid YAML: the key 'name' is given twice" in error("name: A\nname: B\n")
+    from beyond_grid.specio import load_yaml
+    assert load_yaml("a: {<<: {x: 1, y: 1}, y: 2}\n", "f") == {"a": {"x": 1, "y": 2}}     # merges still merge
     assert "missing required key 'templates'" in error("name: Tiny\nplayer: Bot\n")
     assert "templates: a game needs at least one template" in error("name: Tiny\nplayer: Bot\ntemplates: {}\n")
     from beyond_grid.spec import load_spec

@@ -33,6 +33,8 @@ def test_search_writes_history_best_and_pictures(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "best (size" in p.stdout and "held-out seeds" in p.stdout
     assert "BASELINE" in p.stderr
+    # the game's own policy (size 47) is longer than the bound: the output says why it is not the best
+    assert "size 47, scored min" in p.stdout and "longer than the size bound" in p.stdout
     recs = records(out)
     assert recs[0]["event"] == "start" and recs[1]["event"] == "baseline" and recs[-1]["event"] == "end"
     assert recs[-1]["stopped"] == "exhausted"
@@ -57,7 +59,9 @@ def test_a_rerun_does_not_replace_a_checkpoint_unless_told(tmp_path):
     assert run("search", "ButtonCats", *small).returncode == 0
     before = {f: (out / f).read_bytes() for f in ("state.json", "history.jsonl", "summary.json")}
     for cmd in (["search", "ButtonCats", *small],
-                ["sketch", "ButtonCats", "(if n HOLE (goto button))", "--seeds", "1", "--out", str(out)],
+                ["sketch", "ButtonCats", "(if n HOLE (goto button))", "--seeds", "1", "--max-size", "2",
+                 "--out", str(out)],
+                ["sketch", "ButtonCats", "--auto", "--seeds", "1", "--max-sketches", "1", "--out", str(out)],
                 ["search", "ButtonCats", *small, "--resume", "--overwrite"]):
         r = run(*cmd)
         assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1, r.stderr
