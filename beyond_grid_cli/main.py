@@ -350,8 +350,9 @@ def _keep_checkpoint(out: str, args) -> None:
     if args.resume and args.overwrite:
         raise CliError("--resume goes on from --out's state.json and --overwrite replaces it: give one")
     if not args.resume and not args.overwrite and os.path.exists(os.path.join(out, "state.json")):
+        how = "" if getattr(args, "auto", False) else "--resume goes on from it, "
         raise CliError(f"--out {out} holds an earlier search (its state.json): "
-                       f"--resume goes on from it, --overwrite starts afresh in its place")
+                       f"{how}--overwrite starts afresh in its place")
 
 
 def cmd_search(args) -> int:

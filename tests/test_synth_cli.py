@@ -65,7 +65,7 @@ def test_a_rerun_does_not_replace_a_checkpoint_unless_told(tmp_path):
                 ["search", "ButtonCats", *small, "--resume", "--overwrite"]):
         r = run(*cmd)
         assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1, r.stderr
-        assert "--resume" in r.stderr and "--overwrite" in r.stderr
+        assert ("--resume" in r.stderr or "--auto" in cmd) and "--overwrite" in r.stderr
         assert {f: (out / f).read_bytes() for f in before} == before       # nothing touched
     r = run("search", "ButtonCats", *small, "--overwrite")
     assert r.returncode == 0, r.stderr
