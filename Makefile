@@ -10,6 +10,7 @@ MINUTES ?= 2
 
 demo: $(VENV)/.installed   ## set up (once), search the default game, write pictures of the result
 	$(BIN)/beyond-grid search MouseCats --minutes $(MINUTES) --out $(OUT)/search/mousecats --overwrite
+	@test -f $(OUT)/search/mousecats/best.dsl || { echo "no program found in $(MINUTES) minutes (scoring the game's own policy comes first and took them): try make demo MINUTES=5" >&2; exit 1; }
 	$(BIN)/beyond-grid render MouseCats --policy @$(OUT)/search/mousecats/best.dsl -o $(OUT)/mousecats.gif
 	@echo "the program: $(OUT)/search/mousecats/best.dsl; pictures: $(OUT)/search/mousecats/best.png, progress.png, $(OUT)/mousecats.gif"
 
