@@ -180,6 +180,11 @@ def parse(text: str, origin: str = "program") -> Node:
     def fail(msg: str, line: int, col: int):
         raise DslError(msg, source=text, line=line, col=col, origin=origin)
 
+    for tok, line, col in toks:     # (a NUL would be read as part of a name, and print as nothing)
+        bad = next((k for k, c in enumerate(tok or "") if not c.isprintable()), None)
+        if bad is not None:
+            fail(f"a control character (U+{ord(tok[bad]):04X}) in the program", line, col + bad)
+
     def atom(tok: str, line: int, col: int) -> Node:
         pos = (line, col)
         if tok == HOLE or tok.startswith(HOLE + ":"):

@@ -214,6 +214,8 @@ def test_holes_only_in_sketches_and_never_compiled():
         parse("(go HOLE:)")
     with pytest.raises(DslError, match="a hole needs a type"):
         parse("(go HOLE:colour)")
+    with pytest.raises(DslError, match=r"1:12: a control character \(U\+0000\)"):
+        parse("(goto goal)\x00")
     with pytest.raises(DslError, match="the number 1e400 is too large"):
         parse("(< 1e400 (distance self goal))")
     # a name like HOLEY is an ordinary name
