@@ -134,6 +134,7 @@ _TOKEN = re.compile(r'\s+|;[^\n]*|\(|\)|"[^"\n]*"?|[^\s()";]+')
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 _SELF_SUGAR = {"dir", "left", "right", "equipped"}
 MAX_DEPTH = 60          # deeper programs are refused (the generated code nests parentheses)
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")    # not tab, newline or return
 
 
 def _tokens(text: str):
@@ -180,10 +181,11 @@ def parse(text: str, origin: str = "program") -> Node:
     def fail(msg: str, line: int, col: int):
         raise DslError(msg, source=text, line=line, col=col, origin=origin)
 
-    for tok, line, col in toks:     # (a NUL would be read as part of a name, and print as nothing)
-        bad = next((k for k, c in enumerate(tok or "") if not c.isprintable()), None)
-        if bad is not None:
-            fail(f"a control character (U+{ord(tok[bad]):04X}) in the program", line, col + bad)
+    bad = _CONTROL.search(text)     # (a NUL would be read as part of a name, and print as nothing)
+    if bad is not None:
+        at = bad.start()
+        fail(f"a control character (U+{ord(text[at]):04X}) in the program",
+             text.count("\n", 0, at) + 1, at - text.rfind("\n", 0, at))
 
     def atom(tok: str, line: int, col: int) -> Node:
         pos = (line, col)
