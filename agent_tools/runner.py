@@ -102,8 +102,11 @@ class AgentRun:
         every = list(self.spec.eval_seeds)
         if self.seeds is not None and self.seeds < 1:
             raise AgentError(f"--seeds must be at least 1, got {self.seeds}")
-        if self.seeds is not None and self.seeds > len(every):
-            raise AgentError(f"--seeds {self.seeds}: {self.spec.name} has {len(every)} evaluation seeds")
+        from synth.search import check_seed_count
+        try:
+            check_seed_count(self.spec, self.seeds)
+        except ValueError as exc:
+            raise AgentError(str(exc)) from None
         self.seed_list = every if self.seeds is None else every[:self.seeds]
         self.calls = 0
         self.tests = 0

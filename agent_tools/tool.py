@@ -158,7 +158,7 @@ class Tool:
     def m_sketch(self, params):
         p = Params("sketch", params, ("game", "sketch", "max_size", "antipatterns", "seeds", "minutes"))
         from beyond_grid.factory import game_from_source
-        from synth.search import SearchConfig
+        from synth.search import SearchConfig, check_seed_count
         from synth.sketch import SketchSearch
         game = self.game(p.get("game", str))
         text = p.get("sketch", str)
@@ -172,9 +172,7 @@ class Tool:
                            workers=0, seeds=seeds)
         try:
             cfg.check()
-            if seeds is not None and seeds > len(game.spec.eval_seeds):
-                raise ValueError(f"--seeds {seeds}: {game.spec.name} has {len(game.spec.eval_seeds)} "
-                                 f"evaluation seeds")
+            check_seed_count(game.spec, seeds)
         except ValueError as exc:
             raise _params_error(f"sketch: {exc}".replace("--max-size", "max_size")
                                 .replace("--minutes", "minutes").replace("--seeds", "'seeds'")) from None

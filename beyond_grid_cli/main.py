@@ -338,10 +338,13 @@ def _status(result) -> int:
 
 
 def _seed_count(game, n: int | None) -> None:
-    """--seeds of a search or sketch: at most the game's evaluation seeds
-    (checked before anything is written)."""
-    if n is not None and n > len(game.spec.eval_seeds):
-        raise CliError(f"--seeds {n}: {game.spec.name} has {len(game.spec.eval_seeds)} evaluation seeds")
+    """--seeds of a search or sketch, checked before anything is written
+    (the search checks it again when it starts)."""
+    from synth.search import check_seed_count
+    try:
+        check_seed_count(game.spec, n)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
 
 
 def _keep_checkpoint(out: str, args) -> None:

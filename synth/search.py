@@ -187,6 +187,12 @@ class _Producer(threading.Thread):
         self.join(timeout=10)
 
 
+def check_seed_count(spec, n: int | None) -> None:
+    """`--seeds n`, the first n evaluation seeds: at most the game's (ValueError)."""
+    if n and n > len(spec.seeds):
+        raise ValueError(f"--seeds {n}: {spec.name} has {len(spec.seeds)} evaluation seeds")
+
+
 class ResumeError(ValueError):
     """A checkpoint that cannot be resumed by this search (one line)."""
 
@@ -245,8 +251,7 @@ class Search:
         self.store = Store(g, self.matcher, max_length=g.max_length)
         self.filter = CandidateFilter(g)
         seeds = list(spec.seeds)
-        if config.seeds and config.seeds > len(seeds):
-            raise ValueError(f"--seeds {config.seeds}: {spec.name} has {len(seeds)} evaluation seeds")
+        check_seed_count(spec, config.seeds)
         self.seeds = seeds[: config.seeds] if config.seeds else seeds
         if not self.seeds:
             raise ValueError(f"{spec.name}: no evaluation seeds")
@@ -762,5 +767,5 @@ def search(spec: SpecLike, config: SearchConfig, on_record=None, game_factory: G
     return Search(spec, config, on_record, game_factory, checkpoint, resume).run()
 
 
-__all__ = ["BASELINE", "Best", "HELDOUT", "RESUME_KEYS", "ResumeError", "Search", "SearchConfig",
+__all__ = ["BASELINE", "Best", "HELDOUT", "RESUME_KEYS", "ResumeError", "Search", "SearchConfig", "check_seed_count",
            "SearchResult", "load_state", "search"]
