@@ -13,6 +13,7 @@ from dsl import DslError, Env, Node, Type
 from dsl import check as dsl_check
 from dsl import parse as dsl_parse
 from dsl.grammar import RULES
+from dsl.errors import not_utf8
 from dsl.types import SENSOR_TYPES, parse_type
 from beyond_grid.specio import SpecError
 
@@ -209,8 +210,7 @@ def load_spec(path) -> GameSpec:
     except OSError as exc:
         raise SpecError(f"{p.name}: cannot read the file: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
-        raise SpecError(f"{p.name}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} "
-                        f"at offset {exc.start})") from None
+        raise SpecError(f"{p.name}: {not_utf8(exc)}") from None
     return parse_spec(text, p.name)
 
 

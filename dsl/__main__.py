@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from dsl.env import Env
-from dsl.errors import DslError
+from dsl.errors import DslError, not_utf8
 from dsl.syntax import parse, pretty
 from dsl.typecheck import check
 from dsl.types import SENSOR_TYPES, Type, parse_type
@@ -24,10 +24,9 @@ def read_program(arg: str) -> tuple[str, str]:
     """The text of PROGRAM and where it came from (for error messages)."""
     if arg == "-":
         raw = getattr(sys.stdin, "buffer", None)     # bytes, so a stray byte is an error, not a U+DCxx
-        try:
-            return _no_bom(raw.read().decode("utf-8") if raw is not None else sys.stdin.read()), "<stdin>"
-        except UnicodeDecodeError as exc:
-            raise DslError(not_utf8(exc), origin="<stdin>") from None
+        if raw is None:                              # a text stream (a test's StringIO): already decoded
+            return sys.stdin.read().removeprefix("\ufeff"), "<stdin>"
+        return _decoded(raw.read(), "<stdin>"), "<stdin>"
     if arg.startswith("@"):
         path = arg[1:]
         try:
@@ -35,25 +34,21 @@ def read_program(arg: str) -> tuple[str, str]:
                 data = fh.read()
         except OSError as exc:
             raise DslError(f"cannot read program file: {exc.strerror}", origin=path) from None
-        bom = len(BOM) if data.startswith(BOM) else 0      # an editor's byte-order mark is no program text
-        try:
-            return data[bom:].decode("utf-8"), path
-        except UnicodeDecodeError as exc:
-            raise DslError(not_utf8(exc, bom), origin=path) from None
+        return _decoded(data, path), path
     return arg, "program"
 
 
 BOM = b"\xef\xbb\xbf"
 
 
-def _no_bom(text: str) -> str:
-    return text[1:] if text.startswith("\ufeff") else text
-
-
-def not_utf8(exc: UnicodeDecodeError, skipped: int = 0) -> str:
-    """A one-line description of text that is not UTF-8 (`skipped`: bytes
-    before the decoded part, so the offset is the file's)."""
-    return f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start + skipped})"
+def _decoded(data: bytes, origin: str) -> str:
+    """Program text from bytes: UTF-8, an editor's byte-order mark dropped
+    (it is no program text); DslError naming the first bad byte otherwise."""
+    bom = len(BOM) if data.startswith(BOM) else 0
+    try:
+        return data[bom:].decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DslError(not_utf8(exc, bom), origin=origin) from None
 
 
 def _type(text: str, what: str) -> Type:

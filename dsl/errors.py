@@ -39,3 +39,9 @@ class DslError(Exception):
                 col = cast(int, self.col)        # callers that give a line give its column too
                 text += f"\n  {src}\n  {' ' * (col - 1)}^"
         return text
+
+
+def not_utf8(exc: UnicodeDecodeError, skipped: int = 0) -> str:
+    """Text that is not UTF-8, in one line (`skipped`: bytes before the
+    decoded part, so that the offset is the file's)."""
+    return f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset {exc.start + skipped})"
