@@ -313,7 +313,7 @@ def _report(game, recorder, result, no_pictures: bool, headline: str, best_line)
     files = recorder.finish(result, draw, picture=not no_pictures)
     print(headline)
     b = result.best
-    base = getattr(result, "baseline", None)
+    base = result.baseline
     if base is not None and (b is None or (b.source != "baseline" and base.score > b.score)):
         # a baseline longer than the size bound is scored but, as in the original, is never the best
         print(f"(the game file's own policy, size {base.size}, scored min {base.score:g}: it is longer "
