@@ -77,9 +77,8 @@ class Tool:
         key = name.lower()
         g = self._games.get(key)
         if g is None:
-            from beyond_grid.engine import Game
-            from beyond_grid.registry import load_game_spec
-            g = Game(load_game_spec(name))
+            from beyond_grid.engines import load_game
+            g = load_game(name)
             if len(self._games) >= GAME_CACHE:
                 self._games.pop(next(iter(self._games)))
             self._games[key] = g
@@ -157,7 +156,7 @@ class Tool:
 
     def m_sketch(self, params):
         p = Params("sketch", params, ("game", "sketch", "max_size", "antipatterns", "seeds", "minutes"))
-        from beyond_grid.factory import game_from_source
+        from beyond_grid.engines import game_from_source
         from synth.search import SearchConfig, check_seed_count
         from synth.sketch import SketchSearch
         game = self.game(p.get("game", str))

@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from beyond_grid.factory import game_from_source  # noqa: E402
+from beyond_grid.engines import game_from_source  # noqa: E402
 from beyond_grid.registry import game_files, load_game_spec  # noqa: E402
 from synth.autosketch import AutoConfig, autosketch  # noqa: E402
 from synth.search import SearchConfig, search  # noqa: E402

@@ -43,6 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.rollout import close_quietly, ray_clock  # noqa: E402
 from beyond_grid.engine import Game, Sim  # noqa: E402
+from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.registry import load_game_spec  # noqa: E402
 from dsl.grammar import (CONSTANT, COINCIDENT, DIRECTION_STEP, GAP_ANGLE,  # noqa: E402
                          MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
@@ -472,7 +473,7 @@ def same(a, b) -> bool:
 def build(case, n_states, stride):
     label, gname, tname, text, factory, names = case
     spec = load_game_spec(gname)
-    game = Game(spec)
+    game = load_game(spec, engine="pybullet")   # its internals are what this measures
     tspec = spec.player_template if tname is None else spec.template(tname)
     ti = spec.template_names.index(tspec.name)
     if tname is None:

@@ -37,7 +37,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from beyond_grid import world as world_mod  # noqa: E402
-from beyond_grid.engine import Game  # noqa: E402
+from beyond_grid.engine import Game  # noqa: E402 - the reference engine, whose internals this measures
+from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.registry import game_names, load_game_spec  # noqa: E402
 
 RAY_GOAL = 1.5          # total / ray time, in games that cast rays
@@ -106,7 +107,7 @@ def _episodes(game, policy, seeds, frames):
 
 def measure(name: str, n_seeds: int, frames: int | None, profile: int = 0, repeats: int = 1) -> dict:
     spec = load_game_spec(name)
-    game = Game(spec)
+    game = load_game(spec, engine="pybullet")   # its internals are what this measures
     policy = game.compile(spec.policies["reference"], origin=f"{spec.file}:policies.reference")
     seeds = list(spec.seeds[:n_seeds])
     cap = spec.frames if frames is None else min(frames, spec.frames)

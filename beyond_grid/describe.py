@@ -19,8 +19,8 @@ def _text(node) -> str:
 def start_counts(spec: GameSpec, seed: int | None = None) -> dict[str, int]:
     """How many objects of each template exist at the start of `seed` (the
     first evaluation seed by default)."""
-    from beyond_grid.engine import Game
-    game = Game(spec)
+    from beyond_grid.engines import load_game
+    game = load_game(spec)
     try:
         st = game.initial_state(spec.seeds[0] if seed is None else seed)
         out = {t.name: 0 for t in spec.templates}

@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 import pickle
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, cast
+from typing import Any, Callable, Iterable, Mapping, cast
 
 import numpy as np
 
@@ -168,8 +168,12 @@ class Sim:
     arrays are therefore complete; a program that changes a live state's
     arrays directly must call `reload()` before the next step."""
 
-    def __init__(self, game: "Game", state: State, policy: Callable | None = None, trace=None):
+    def __init__(self, game: "Game", state: State, policy: Callable | None = None, trace=None,
+                 scripts: Mapping[int, Callable] | None = None):
         self.game = game
+        self.overrides = dict(scripts) if scripts else {}
+        # per template: the program its objects run (the player's: `policy` when given)
+        self.scripts = [self.overrides.get(t.index, t.script) for t in game.T]
         self.width = game.width
         self.height = game.height
         self.half_w = 0.5 * game.width
@@ -893,6 +897,7 @@ class Sim:
         storage = self.storage
         player = g.player_index
         policy = self.policy
+        scripts = self.scripts
         if tracing and policy is not None:
             policy = self._probe(policy)
         i = 0
@@ -909,7 +914,7 @@ class Sim:
                         store = storage[i]
                         for slot, fn in t.sensors:
                             store[slot] = fn(self, i, ())
-                    fn = policy if (t.index == player and policy is not None) else t.script
+                    fn = policy if (t.index == player and policy is not None) else scripts[t.index]
                     if fn is not None:
                         self._act(i, t, fn)
             i += 1
@@ -967,7 +972,8 @@ class Sim:
         s = self.state
         blind = self._blind
         if blind is None:
-            blind = self._blind = self.game.frame_blind and _dsl_program(self.policy)
+            blind = self._blind = self.game.frame_blind and all(
+                _dsl_program(fn) for fn in (self.policy, *self.overrides.values()))
         if not blind:
             return False
         seen = self._still_frame == s.frame - 1
@@ -1225,10 +1231,11 @@ class Episode:
     """One rollout: `.step()`, `.run(stop=None) -> score`, `.score`, `.frame`,
     `.frames_limit`, `.done`, `.state` (the live state: copy it to branch)."""
 
-    def __init__(self, game: "Game", state: State, policy=None, trace=None, frames: int | None = None):
+    def __init__(self, game: "Game", state: State, policy=None, trace=None, frames: int | None = None,
+                 scripts: Mapping[int, Callable] | None = None):
         self.game = game
         self.frames_limit = int(game.spec.frames if frames is None else frames)
-        self.sim = Sim(game, state, policy, trace)
+        self.sim = Sim(game, state, policy, trace, scripts)
         self._done = self.sim.player_count() == 0
         self.jumped = 0         # frames run() skipped once the world had settled
 
@@ -1290,7 +1297,7 @@ class Episode:
         e = Episode.__new__(Episode)
         e.game = self.game
         e.frames_limit = self.frames_limit
-        e.sim = Sim(self.game, self.sim.state.copy(), self.sim.policy, None)
+        e.sim = Sim(self.game, self.sim.state.copy(), self.sim.policy, None, self.sim.overrides)
         e._done = self._done
         e.jumped = 0
         return e
@@ -1450,12 +1457,27 @@ class Game:
         return st.copy()
 
     def episode(self, seed: int, policy=None, trace=None, frames: int | None = None,
-                state: State | None = None) -> Episode:
+                state: State | None = None, scripts: Mapping[int, Callable] | None = None) -> Episode:
         """A rollout from the seed's initial state (or from `state`, used as
         is). Every object of the player's template runs `policy` (a Policy, DSL
-        text or node; None: the player template's own script)."""
+        text or node; None: the player template's own script); `scripts`
+        ({template index: callable(rt, me, binders) -> action}) replaces other
+        templates' scripts in this episode (a multi-agent env's controllers)."""
         st = self.initial_state(seed) if state is None else state
-        return Episode(self, st, self._policy(policy), trace, frames)
+        return Episode(self, st, self._policy(policy), trace, frames, scripts)
+
+    def script(self, template: int) -> Callable | None:
+        """Template `template`'s own compiled script (its policy), or None."""
+        return self.T[template].script
+
+    def trim_caches(self, keep: int) -> None:
+        """Keep at most `keep` seeds' levels, worlds and initial states, the
+        newest (RL resets visit thousands of seeds)."""
+        for cache in (self._initial, self._levels, self._worlds):
+            for seed in list(cache)[: max(0, len(cache) - keep)]:
+                gone = cache.pop(seed)
+                if isinstance(gone, World):
+                    gone.close()
 
     def play(self, policy=None, seed: int | None = None, trace=None) -> float:
         if seed is None:

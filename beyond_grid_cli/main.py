@@ -1,6 +1,6 @@
 """`beyond-grid` (`python -m beyond_grid_cli`): the command line, on top of
 every package (dsl <- beyond_grid <- synth <- this); it hands the search the
-engine as a game factory (`beyond_grid.factory.game_from_source`).
+engine as a game factory (`beyond_grid.engines.game_from_source`).
 
     beyond-grid games
     beyond-grid describe GAME [--json]
@@ -45,9 +45,8 @@ POLICY_NAMES = ("original", "reference", "trivial")
 
 
 def _game(name: str):
-    from beyond_grid.engine import Game
-    from beyond_grid.registry import load_game_spec
-    return Game(load_game_spec(name))
+    from beyond_grid.engines import load_game
+    return load_game(name)
 
 
 def _policy_text(game, arg: str) -> tuple[str, str]:
@@ -371,7 +370,7 @@ def cmd_search(args) -> int:
             raise CliError(f"--counts builds every expression up to --max-size; "
                            f"at most {COUNTS_MAX_SIZE} (the kept expressions are built), got {size}")
         return _print_counts(game.spec, size, cfg)
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from synth.pool import PoolError
     from synth.record import Recorder
     from synth.search import ResumeError, Search, load_state
@@ -413,7 +412,7 @@ def cmd_search(args) -> int:
 
 def cmd_sketch(args) -> int:
     """A sketch search (synth.sketch): the best completed policy per fragment size."""
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from synth.pool import PoolError
     from synth.record import Recorder
     from synth.search import ResumeError, SearchConfig, load_state
@@ -469,7 +468,7 @@ def cmd_sketch(args) -> int:
 def _cmd_autosketch(args) -> int:
     """`sketch GAME --auto`: sketches punched into the best programs so far,
     each hole searched bottom-up, one budget (synth.autosketch)."""
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, AutoSketch
     from synth.pool import PoolError
     from synth.record import Recorder

@@ -25,10 +25,9 @@ TILE = 300
 
 def shot(args):
     name, frame = args
-    from beyond_grid.engine import Game
-    from beyond_grid.registry import load_game_spec
+    from beyond_grid.engines import load_game
     from beyond_grid.render import Painter
-    game = Game(load_game_spec(name))
+    game = load_game(name)
     ep = game.episode(game.spec.seeds[0], game.spec.policies["reference"])
     while not ep.done and ep.frame < frame:
         ep.step()

@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from beyond_grid.describe import describe  # noqa: E402
+from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.registry import find_spec, game_names, load_game_spec  # noqa: E402
 from beyond_grid.render import format_score  # noqa: E402
 
@@ -50,15 +51,13 @@ def policy_of(spec, which: str) -> str:
 
 def _scores(args):
     name, which = args
-    from beyond_grid.engine import Game
-    game = Game(load_game_spec(name))
+    game = load_game(name)
     return name, which, game.evaluate(policy_of(game.spec, which))["scores"]
 
 
 def _picture(name):
-    from beyond_grid.engine import Game
     from beyond_grid.render import record
-    game = Game(load_game_spec(name))
+    game = load_game(name)
     IMAGES.mkdir(parents=True, exist_ok=True)
     return record(game, game.spec.policies["reference"], game.spec.seeds[0], IMAGES / f"{slug(name)}.png")
 

@@ -27,10 +27,9 @@ CHROMIUM = "/usr/bin/chromium"
 
 def one(args) -> dict:
     name, out_dir = args
-    from beyond_grid.engine import Game
-    from beyond_grid.registry import load_game_spec
+    from beyond_grid.engines import load_game
     from beyond_grid.replay import write_replay
-    game = Game(load_game_spec(name))
+    game = load_game(name)
     policy = game.compile(game.spec.policies["reference"], origin=f"{game.spec.file}: reference")
     seed = game.spec.seeds[0]
     t = time.perf_counter()

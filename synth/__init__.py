@@ -6,7 +6,7 @@ over seeds with hardest seeds first and early termination, worker pools
 checkpoints (resume). docs/search.md.
 
 synth imports no engine: the caller gives a spec and a game factory that
-satisfy synth.protocol (the CLI gives beyond_grid.factory.game_from_source).
+satisfy synth.protocol (the CLI gives beyond_grid.engines.game_from_source).
 
     from synth.search import SearchConfig, search
     from synth.counts import counts

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from synth.protocol import GameFactory
+from synth.protocol import GameFactory, GameLike, MemoLike
 
 COMPILED_CACHE = 64     # programs kept compiled per worker
 UNTESTED = -1000.0      # a seed's mean before its first rollout
@@ -55,7 +55,7 @@ class RolloutResult:
 class Evaluator:
     """Runs rollouts for one game; `game_factory(source, file)` builds it
     (`synth.protocol.GameFactory`; the engine's is
-    `beyond_grid.factory.game_from_source`)."""
+    `beyond_grid.engines.game_from_source`)."""
 
     def __init__(self, spec_source: str, spec_file: str, game_factory: GameFactory | None,
                  memo_mb: float = 0.0):
@@ -64,14 +64,14 @@ class Evaluator:
         self.spec_source = spec_source
         self.spec_file = spec_file
         self.factory = game_factory
-        self._game = None
+        self._game: GameLike | None = None
         self._compiled: OrderedDict = OrderedDict()
         self.memo_mb = float(memo_mb)
-        self._memo = None
+        self._memo: MemoLike | None = None
         self._idle_since = time.perf_counter()
 
     @property
-    def game(self):
+    def game(self) -> GameLike:
         if self._game is None:
             self._game = self.factory(self.spec_source, self.spec_file)
         return self._game
@@ -103,7 +103,7 @@ class Evaluator:
             try:
                 got = None
                 if self.memo_mb > 0.0:
-                    if self._memo is None and hasattr(game, "memo"):
+                    if self._memo is None:
                         self._memo = game.memo(self.memo_mb)
                     if self._memo is not None:
                         got = self._memo.run(task.seed, policy)
@@ -117,7 +117,7 @@ class Evaluator:
                     ep = game.episode(task.seed, policy)
                     out.score = float(ep.run())
                     out.frames = int(ep.frame)
-                    out.simulated = out.frames - int(getattr(ep, "jumped", 0))
+                    out.simulated = out.frames - int(ep.jumped)
             except Exception as exc:  # an engine failure on one candidate must not end the search
                 out.error = f"rollout: {type(exc).__name__}: {exc}"
                 out.score = -math.inf
@@ -130,9 +130,7 @@ class Evaluator:
     def close(self):
         self._memo = None
         if self._game is not None:
-            close = getattr(self._game, "close", None)
-            if close is not None:
-                close()
+            self._game.close()
             self._game = None
 
 

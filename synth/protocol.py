@@ -51,9 +51,29 @@ class SpecLike(Protocol):
 
 @runtime_checkable
 class EpisodeLike(Protocol):
-    frame: int
+    @property
+    def frame(self) -> int: ...         # frames played (jumped ones included)
+
+    @property
+    def jumped(self) -> int: ...        # frames run() skipped, not simulated (the settled jump)
 
     def run(self) -> float: ...
+
+
+@runtime_checkable
+class MemoResult(Protocol):
+    score: float
+    frames: int            # frames the rollout covered
+    simulated: int         # ... of which simulated
+    checked: int           # ... of which checked against a recorded trajectory
+    hit: bool              # no frame simulated
+
+
+@runtime_checkable
+class MemoLike(Protocol):
+    """A game's behavioural memo: the same score, bit for bit, as a rollout."""
+
+    def run(self, seed: int, policy: Any) -> MemoResult: ...
 
 
 @runtime_checkable
@@ -64,6 +84,10 @@ class GameLike(Protocol):
 
     def episode(self, seed: int, policy: Any) -> EpisodeLike: ...
 
+    def memo(self, max_mb: float) -> MemoLike | None: ...   # None: this game keeps no memo
+
+    def close(self) -> None: ...
+
 
 class GameFactory(Protocol):
     """Builds a worker's game from the spec text (after any fork); for Ray it
@@ -72,4 +96,4 @@ class GameFactory(Protocol):
     def __call__(self, spec_source: str, spec_file: str) -> GameLike: ...
 
 
-__all__ = ["EpisodeLike", "GameFactory", "GameLike", "PlayerLike", "SensorLike", "SpecLike"]
+__all__ = ["EpisodeLike", "GameFactory", "GameLike", "MemoLike", "MemoResult", "PlayerLike", "SensorLike", "SpecLike"]

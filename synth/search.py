@@ -234,7 +234,7 @@ class Search:
         config.check()
         if game_factory is None:
             raise ValueError("a search needs a game_factory (synth imports no engine: "
-                             "the engine's is beyond_grid.factory.game_from_source)")
+                             "the engine's is beyond_grid.engines.game_from_source)")
         self.checkpoint = None if checkpoint is None else Path(checkpoint)
         self.resume_state = resume
         self.spec = spec

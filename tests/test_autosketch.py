@@ -8,7 +8,7 @@ import json
 import pytest
 
 from beyond_grid.engine import Game
-from beyond_grid.factory import game_from_source
+from beyond_grid.engines import game_from_source
 from beyond_grid.registry import load_game_spec
 from beyond_grid_cli.main import main
 from dsl.syntax import parse, to_text

@@ -47,7 +47,7 @@ def test_no_import_statement_reaches_up(pkg):
 
 
 def test_the_engine_satisfies_the_search_protocols():
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from beyond_grid.registry import load_game_spec
     from synth.protocol import EpisodeLike, GameLike, PlayerLike, SpecLike
     spec = load_game_spec("MouseCats")

@@ -173,7 +173,7 @@ def _small(name: str, frames: int) -> str:
 
 def _search(source: str, file: str, memo_mb: float, workers: int = 0, backend: str = "local",
             max_size: int = 6):
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from synth.search import SearchConfig, search
     spec = parse_spec(source, file)
     cfg = SearchConfig(max_size=max_size, min_size=1, seeds=3, workers=workers, backend=backend,
@@ -219,7 +219,7 @@ def test_search_memo_same_with_workers():
 
 
 def test_memo_counters_in_history(tmp_path):
-    from beyond_grid.factory import game_from_source
+    from beyond_grid.engines import game_from_source
     from synth.record import Recorder
     from synth.search import Search, SearchConfig
     spec = parse_spec(_small("ButtonCheese", 200), "buttoncheese.yaml")

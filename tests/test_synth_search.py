@@ -37,6 +37,7 @@ def stub_score(program: str, seed: int) -> float:
 class _Episode:
     def __init__(self, program, seed, delay):
         self.program, self.seed, self.delay, self.frame = program, seed, delay, 0
+        self.jumped = 0
 
     def run(self, stop=None):
         if self.delay:
@@ -57,6 +58,12 @@ class StubGame:
 
     def episode(self, seed, policy):
         return _Episode(policy, seed, self.delay)
+
+    def memo(self, max_mb):
+        return None
+
+    def close(self):
+        pass
 
 
 class SlowGame(StubGame):

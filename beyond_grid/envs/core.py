@@ -30,7 +30,7 @@ toward direction a - 32 (turn 0 stands still), 64 `use` (masked by
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -41,6 +41,7 @@ except ImportError as exc:  # pragma: no cover - the rl/dev extras install it
     raise ImportError("beyond_grid.envs needs gymnasium: pip install 'beyond-grid[rl]'") from exc
 
 from beyond_grid.engine import Episode, Game
+from beyond_grid.engines import load_game
 
 NONE = -1
 N_DIRS = 32
@@ -63,25 +64,8 @@ def get_game(name: str) -> Game:
     """One compiled Game per game and process (shared by its envs)."""
     g = _GAMES.get(name.lower())
     if g is None:
-        from beyond_grid.registry import load_game_spec
-        g = Game(load_game_spec(name))
-        _GAMES[name.lower()] = g
+        g = _GAMES[name.lower()] = cast(Game, load_game(name))
     return g
-
-
-def trim_cache(game: Game, keep: int = CACHE_STATES) -> None:
-    """Bound the Game's per-seed caches (levels, worlds, initial states): RL
-    resets visit thousands of seeds. The Game has no public hook for this, so
-    it trims its dicts from outside, oldest first, where they exist."""
-    for name in ("_initial", "_levels", "_worlds"):
-        d = getattr(game, name, None)
-        if not isinstance(d, dict) or len(d) <= keep:
-            continue
-        for k in list(d)[: len(d) - keep]:
-            v = d.pop(k)
-            close = getattr(v, "close", None) if name == "_worlds" else None
-            if close is not None:
-                close()
 
 
 def map_seed(seed: int) -> int:
@@ -244,7 +228,7 @@ class BeyondGridEnv(gym.Env):
         self.obs = Observer(self.game)
         self.observation_space = self.obs.observation_space
         self.action_space = self.obs.action_space
-        self._script = self.game.T[self.game.player_index].script
+        self._script = self.game.script(self.game.player_index)
         self._pending = 0
         self._me = NONE
         self.ep: Episode | None = None
@@ -282,7 +266,7 @@ class BeyondGridEnv(gym.Env):
             gs = TRAIN_SEED_BASE + int(self.np_random.integers(TRAIN_SEEDS))
         self.game_seed = gs
         ep = self.ep = self.game.episode(gs, self._policy, frames=self.frames)
-        trim_cache(self.game)
+        self.game.trim_caches(CACHE_STATES)
         self._me = self._controlled()
         return self.obs.observe(ep.sim, self._me), self._info()
 

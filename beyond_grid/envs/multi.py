@@ -14,10 +14,10 @@ score increase for the player template's agents, its negation for the
 peers'. An agent whose object is gone is terminated; everyone is truncated
 at the frame limit.
 
-The engine runs the episode policy only for the player's template, so the
-env compiles its own `Game` and replaces each peer template's script there
-with a dispatcher (the agent's action for agents, the template's own script
-otherwise): the shared Games of the single-agent envs are untouched.
+The env's episodes run a dispatcher (the agent's action for agents, the
+template's own script otherwise) as the player's policy and, through
+`Game.episode(..., scripts=...)`, in place of each peer template's script;
+the game itself is the process's shared one (`get_game`), unchanged.
 """
 from __future__ import annotations
 
@@ -28,12 +28,13 @@ from pettingzoo import ParallelEnv
 
 from beyond_grid.engine import Episode, Game
 from beyond_grid.envs.core import (
+    CACHE_STATES,
     PASS,
     TRAIN_SEED_BASE,
     TRAIN_SEEDS,
     Observer,
+    get_game,
     map_seed,
-    trim_cache,
 )
 
 
@@ -61,8 +62,7 @@ class BeyondGridParallelEnv(ParallelEnv):
 
     def __init__(self, game: str = "Football", frames: int | None = None,
                  render_mode: str | None = None):
-        from beyond_grid.registry import load_game_spec
-        self.game = Game(load_game_spec(game))          # private: its peer scripts are replaced
+        self.game = get_game(game)
         spec = self.game.spec
         self.name = spec.name
         self.frames = int(spec.frames if frames is None else frames)
@@ -70,10 +70,8 @@ class BeyondGridParallelEnv(ParallelEnv):
         self.templates = peer_templates(self.game)
         names = [s.name for s in spec.player_template.sensors]
         self.observers = {t: Observer(self.game, t, names) for t in self.templates}
-        self._scripts = {t: self.game.T[t].script for t in self.templates}
-        for t in self.templates:
-            if t != self.game.player_index:
-                self.game.T[t].script = self._dispatch
+        self._scripts = {t: self.game.script(t) for t in self.templates}
+        self._peers = {t: self._dispatch for t in self.templates if t != self.game.player_index}
         st = self.game.initial_state(spec.seeds[0])
         self.possible_agents = self._name_objects(st)[0]
         self.agents: list[str] = []
@@ -148,8 +146,8 @@ class BeyondGridParallelEnv(ParallelEnv):
         else:
             gs = TRAIN_SEED_BASE + int(self._rng.integers(TRAIN_SEEDS))
         self.game_seed = gs
-        self.ep = self.game.episode(gs, self._dispatch, frames=self.frames)
-        trim_cache(self.game)
+        self.ep = self.game.episode(gs, self._dispatch, frames=self.frames, scripts=self._peers)
+        self.game.trim_caches(CACHE_STATES)
         _names, self._obj, self._tpl = self._name_objects(self.ep.state)
         self.agents = [a for a in self.possible_agents if a in self._obj]
         self._by_obj = {o: a for a, o in self._obj.items()}
