@@ -28,7 +28,7 @@ DOCS = {
     "games": "List the games: {games: [{name, summary}]}.",
     "describe": "A game's description (beyond-grid describe GAME --json): arena, frames, seeds, templates, "
                 "sensors, functions, patterns.",
-    "check": "Check a policy (DSL program text, or original/reference/trivial): {ok, size, text}.",
+    "check": "Check a policy (DSL program text, or original, original:N, reference, trivial): {ok, size, text}.",
     "evaluate": "Score a policy on the game's evaluation seeds (seeds: a count, the first N, or a list): "
                 "{seeds, scores, min, mean, size, text, trace}.",
     "sketch": "Sketch search: fill the sketch's HOLE (HOLE:type, HOLE or SUB; every occurrence gets the same "

@@ -85,12 +85,8 @@ class Tool:
         return g
 
     def policy(self, game, text: str):
-        if text in ("original", "reference", "trivial"):
-            got = (game.spec.policies or {}).get(text)
-            if not got:
-                raise _params_error(f"{game.spec.name} has no {text} policy in its spec")
-            text = got
-        return game.compile(text, origin="policy")
+        named = game.spec.named_policy(text)      # SpecError: a params error (call)
+        return game.compile(text if named is None else named, origin="policy")
 
     @staticmethod
     def seeds(game, p: Params) -> list[int]:

@@ -6,6 +6,7 @@ original's: diameters, in tiles.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any, NoReturn
 
@@ -176,6 +177,35 @@ class GameSpec:
         n = len(self.seeds) if n is None else n
         return list(range(self.heldout_base, self.heldout_base + n))
 
+    def policy_names(self) -> list[str]:
+        """The spec's named policies: `original` (the original game file's
+        active policy), `original:2`, `original:3`, ... (its commented-out
+        alternatives, in file order; `original:1` is `original`),
+        `reference` (ours) and `trivial`."""
+        alts = len(self.policies.get("original_alternatives") or ())
+        return ["original", *(f"original:{k}" for k in range(2, alts + 2)), "reference", "trivial"]
+
+    def named_policy(self, name: str) -> str | None:
+        """The text of the policy called `name` (see policy_names), None where
+        `name` is no policy name (program text, a file); SpecError (one line)
+        for `original:N` beyond the file's alternatives."""
+        m = re.fullmatch(r"original:(\d+)", name)
+        if m is None:
+            if name not in POLICY_NAMES:
+                return None
+            text = self.policies.get(name)
+            if not text:
+                raise SpecError(f"{self.name} has no {name} policy in its spec")
+            return str(text)
+        k = int(m.group(1))
+        alts = list(self.policies.get("original_alternatives") or ())
+        if k == 1:
+            return self.named_policy("original")
+        if not 2 <= k <= len(alts) + 1:
+            have = ", ".join(n for n in self.policy_names() if n.startswith("original"))
+            raise SpecError(f"{self.name} has no policy {name}; its file keeps {have}")
+        return str(alts[k - 2])
+
 
 # =====================================================================================
 # The loader: YAML text -> GameSpec (docs/games.md is the reference for every key)
@@ -188,6 +218,7 @@ TEMPLATE_KEYS = ("shape", "speed", "color", "passable", "blocks_vision", "hp", "
 SENSOR_KEYS = ("expr", "required", "visual", "type")
 SEARCH_KEYS = ("length", "max_length", "min_length")
 POLICY_KEYS = ("reference", "trivial", "original_alternatives")
+POLICY_NAMES = ("original", "reference", "trivial")    # and original:N (GameSpec.named_policy)
 LEVEL_OPS = ("apply", "markov", "for", "par")
 SHAPE_SIZES = {"sphere": 1, "cylinder": 2, "capsule": 2, "cuboid": 3}
 

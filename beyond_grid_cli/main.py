@@ -41,7 +41,8 @@ class CliError(Exception):
     """A problem with the user's input, reported in one line."""
 
 
-POLICY_NAMES = ("original", "reference", "trivial")
+POLICY_HELP = ("program text, @file, or one of the spec's own: 'original' (the original game file's active "
+               "policy), 'original:2', 'original:3', ... (its commented-out alternatives), 'reference', 'trivial'")
 
 
 def _game(name: str):
@@ -50,10 +51,8 @@ def _game(name: str):
 
 
 def _policy_text(game, arg: str) -> tuple[str, str]:
-    if arg in POLICY_NAMES:
-        text = game.spec.policies.get(arg)
-        if not text:
-            raise CliError(f"{game.spec.name} has no {arg} policy in its spec")
+    text = game.spec.named_policy(arg)      # SpecError (exit 2) for original:N beyond the file's
+    if text is not None:
         return text, f"{game.spec.file}: {arg}"
     return read_program(arg)
 
@@ -613,7 +612,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("play", help="score a policy on a game's evaluation seeds")
     p.add_argument("game", help="game name or spec file")
-    p.add_argument("--policy", required=True, help="program text, @file, 'original', 'reference' or 'trivial'")
+    p.add_argument("--policy", required=True, help=POLICY_HELP)
     p.add_argument("--seeds", type=int, default=None, help="use the first N evaluation seeds (default: all)")
     p.add_argument("--seed-list", default=None, help="explicit comma-separated seeds instead")
     p.add_argument("--json", action="store_true", help="print one JSON object (scores, min, mean)")
@@ -623,7 +622,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="a top-down animation, picture or interactive HTML replay of a rollout")
     p.add_argument("game", nargs="?", help="game name or spec file (with --from: default the search's)")
-    p.add_argument("--policy", default=None, help="program text, @file, 'original', 'reference' or 'trivial'")
+    p.add_argument("--policy", default=None, help=POLICY_HELP)
     p.add_argument("--from", dest="from_dir", default=None, metavar="DIR",
                    help="a search's output folder: its best.dsl, on its worst seed (summary.json) unless --seed")
     p.add_argument("--seed", type=int, default=None, help="level seed (default: the first evaluation seed)")

@@ -35,18 +35,26 @@ def slug(name: str) -> str:
 
 
 def kept_original(spec) -> str:
-    """The program the original's game file keeps: its active policy, or,
-    where that is the trivial one, the authors' first commented alternative
-    that is not."""
-    pol = spec.policies
-    for text in [pol.get("original")] + list(pol.get("original_alternatives") or []):
-        if text and " ".join(text.split()) not in TRIVIAL_FORMS:
-            return text.strip()
-    return (pol.get("original") or pol["trivial"]).strip()
+    """The name (GameSpec.named_policy) of the program the original's game
+    file keeps: `original`, its active policy, or, where that is the trivial
+    one, `original:K`, the first commented alternative that is not."""
+    for name in [n for n in spec.policy_names() if n.startswith("original")]:
+        if " ".join(spec.named_policy(name).split()) not in TRIVIAL_FORMS:
+            return name
+    return "original"
+
+
+def original_label(spec) -> str:
+    name = kept_original(spec)
+    if name == "original":
+        return "Original (`original`: the original game file's active policy):"
+    return (f"Original (`{name}`: the first policy the original game file keeps commented out that is not "
+            "trivial; its active policy is the trivial one):")
 
 
 def policy_of(spec, which: str) -> str:
-    return kept_original(spec) if which == "original" else spec.policies[which].strip()
+    """The text of `which` (reference, original, trivial) as the pages score it."""
+    return spec.named_policy(kept_original(spec) if which == "original" else which).strip()
 
 
 def _scores(args):
@@ -90,7 +98,7 @@ def page(name: str, scores: dict) -> str:
     lines += ["Reference (ours):", ""] + ([f"*In words: {note}.*", ""] if note else [])
     lines += _block("", policy_of(spec, "reference"))[2:]
     lines += [f"[Replay of the reference policy](../replays/{slug(name)}.html)", ""]
-    lines += _block("Original (the program the original's game file keeps):", policy_of(spec, "original"))
+    lines += _block(original_label(spec), policy_of(spec, "original"))
     lines += _block("Trivial baseline:", policy_of(spec, "trivial"))
     lines += [f"## Scores on the {n} evaluation seeds", "",
               "| policy | min (the benchmark score) | mean |", "|---|---|---|"]

@@ -178,3 +178,12 @@ def test_help_on_every_command():
         assert r.returncode == 0 and "usage:" in r.stdout
         if cmd in ("tool", "mcp"):      # says what it does, not only its usage line
             assert "stdin" in r.stdout or "stdio" in r.stdout
+
+
+def test_play_names_the_files_alternatives_by_number():
+    r = run("play", "ButtonCats", "--policy", "original:2", "--seeds", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    r = run("play", "ButtonCats", "--policy", "original:3", "--seeds", "1")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip().splitlines() == [
+        "error: ButtonCats has no policy original:3; its file keeps original, original:2"]

@@ -328,3 +328,17 @@ def test_every_script_of_every_game_compiles(specs):
         me = spec.player_template.env(effects=False)
         for key in ("original", "reference", "trivial"):
             assert callable(compile_expr(parse(spec.policies[key]), me)), (name, key)
+
+
+def test_named_policies_the_active_one_and_the_alternatives_by_number():
+    from beyond_grid.registry import load_game_spec
+    spec = load_game_spec("Lawnmower")
+    alts = spec.policies["original_alternatives"]
+    assert spec.policy_names() == ["original", "original:2", "original:3", "reference", "trivial"]
+    assert spec.named_policy("original") == spec.policies["original"]
+    assert spec.named_policy("original:1") == spec.policies["original"]
+    assert [spec.named_policy(f"original:{k}") for k in (2, 3)] == alts
+    assert spec.named_policy("(goto cat)") is None and spec.named_policy("original2") is None
+    with pytest.raises(SpecError, match=r"^Lawnmower has no policy original:4; its file keeps original, "
+                                        r"original:2, original:3$"):
+        spec.named_policy("original:4")
