@@ -1,5 +1,5 @@
 """The agents' system prompts (after the original's `AgentEvals.Prompt`,
-/work/shared/original/ENGINE.md section 4): the game's description, the
+mxgmn/BeyondTheGrid source/AgentEvals.cs): the game's description, the
 grammar (core plus the game's functions, sensors and templates), the
 objective (the minimum over the seeds), the tools and the budget."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The paper's own numbers, as data, transcribed from /work/shared/paper/paper.tex.
+"""The paper's own numbers, as data, transcribed from the paper's LaTeX source (``paper.tex``).
 
 Tables: ``tab:aggregate-results`` (AGGREGATE), ``tab:ppo-results``
 (SCORES, PPO_MEAN), ``tab:expression-sizes`` (EXPRESSION_SIZES),

@@ -1,5 +1,5 @@
 """Sketch search: the original's `(search (subtype T) (shape ...SUB...) (length N)
-(antiPatterns ...))` (/work/shared/original/ENGINE.md section 4), as a search
+(antiPatterns ...))` (the search command of mxgmn/BeyondTheGrid), as a search
 over a stream of completed programs.
 
 * A sketch is a policy with holes: `HOLE:type`, or `HOLE` / `SUB` whose type is

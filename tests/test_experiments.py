@@ -14,7 +14,8 @@ import pytest
 from experiments import paper, report, run
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = Path("/work/shared/paper/paper.tex")
+# the paper's source sits in shared/ beside the checkout (as CI lays it out)
+PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "paper.tex"
 TINY = ["--games", "MouseCats,ButtonCats", "--minutes", "0.5", "--max-size", "4", "--seeds", "2", "--workers", "0"]
 
 
@@ -294,6 +295,7 @@ def test_sketch_sizes_count_a_hole_as_one_node():
 # --- the paper's numbers -----------------------------------------------------------------
 def test_paper_numbers_are_the_papers():
     if not PAPER.exists():
+        assert os.environ.get("CI") != "true", f"{PAPER} is missing: CI must check the transcribed numbers"
         pytest.skip(f"{PAPER} is not here")
     tex = PAPER.read_text()
     flat = " ".join(tex.replace(r"\textbf{", "").replace("}", "").replace("&", " & ").split())
