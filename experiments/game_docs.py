@@ -2,8 +2,9 @@
 (docs/images/<game>.png) from its spec: the description the engine derives
 from the spec, the reference (our own policy, with the spec's comment on it
 and a link to its replay, docs/replays/<game>.html), original and trivial
-policies, and their scores on every evaluation seed (the test suite checks
-that these still hold).
+policies, and their scores on every evaluation seed, recorded in
+tests/data/scores/<game>.json (the test suite replays a sample of them).
+`python -m experiments.docs` runs this with the other generators.
 
     python experiments/game_docs.py [GAME ...] [--workers 2] [--no-pictures]
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import json
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -24,6 +26,7 @@ from beyond_grid.registry import find_spec, game_names, load_game_spec  # noqa: 
 from beyond_grid.render import format_score  # noqa: E402
 
 DOCS = ROOT / "docs" / "games"
+SCORES = ROOT / "tests" / "data" / "scores"     # the recorded per-seed scores, one file a game
 IMAGES = ROOT / "docs" / "images"
 KINDS = ("reference", "original", "trivial")
 TRIVIAL_FORMS = ("(go (dir self))", "(go dir)", "(go (dir))")
@@ -113,15 +116,26 @@ def page(name: str, scores: dict) -> str:
     return "\n".join(lines)
 
 
+def scores_file(name: str) -> Path:
+    return SCORES / f"{slug(name)}.json"
+
+
 def recorded_scores(name: str) -> dict[str, list[float]]:
-    """The per-seed scores a game's page records."""
-    text = (DOCS / f"{slug(name)}.md").read_text(encoding="utf-8")
-    out = {}
-    for line in text.splitlines():
-        for which in KINDS:
-            if line.startswith(f"{which}: "):
-                out[which] = [float(v) for v in line.split(":", 1)[1].split()]
-    return out
+    """The per-seed scores recorded for a game (tests/data/scores/<game>.json:
+    what its page shows and tests/test_games.py replays)."""
+    data = json.loads(scores_file(name).read_text(encoding="utf-8"))
+    return {k: [float(v) for v in data[k]] for k in KINDS}
+
+
+def write_scores(name: str, scores: dict[str, list[float]]) -> Path:
+    spec = load_game_spec(name)
+    data = {"game": spec.name, "seeds": list(spec.seeds), "original_is": kept_original(spec),
+            **{k: list(scores[k]) for k in KINDS}}
+    path = scores_file(name)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    body = ",\n".join(f" {json.dumps(k)}: {json.dumps(v)}" for k, v in data.items())   # a key a line
+    path.write_text("{\n" + body + "\n}\n", encoding="utf-8")
+    return path
 
 
 def main(argv=None):
@@ -130,7 +144,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-pictures", action="store_true")
     ap.add_argument("--keep-scores", action="store_true",
-                    help="rewrite the pages' text only, keeping the scores they record")
+                    help="rewrite the pages' text only, from the recorded scores (tests/data/scores)")
     args = ap.parse_args(argv)
     names = [load_game_spec(g).name for g in args.games] or game_names()
     DOCS.mkdir(parents=True, exist_ok=True)
@@ -150,6 +164,7 @@ def main(argv=None):
             for info in pool.map(_picture, names):
                 print("wrote", info["file"], flush=True)
     for name in names:
+        print("wrote", write_scores(name, results[name]))
         (DOCS / f"{slug(name)}.md").write_text(page(name, results[name]), encoding="utf-8")
         print("wrote", DOCS / f"{slug(name)}.md")
 
