@@ -856,7 +856,7 @@ class Sim:
             if probed is not None:
                 self._actions[o].update(probed())
         if ax != 0.0 or ay != 0.0:
-            hx, hy = mv.turn_toward(self.HX[o], self.HY[o], ax, ay, T.turn, T.cos_t, T.sin_t)
+            hx, hy = mv.turn_toward(self.HX[o], self.HY[o], ax, ay, T.cos_t, T.sin_t)
             self.HX[o] = hx
             self.HY[o] = hy
         else:

@@ -21,8 +21,7 @@ exactly, as it acts like the recording there) and the new branch recorded.
 Exactness: a candidate's score is, bit for bit, its plain rollout's:
 actions are compared by their bits first, and where they differ the effect
 (heading after `movement.turn_toward`) is computed with the same operations
-(numpy only where the result cannot depend on rounding: an angle test within
-1e-9 of its bound is decided by the scalar function). Programs that draw
+(numpy's elementwise float64 arithmetic rounds as Python's). Programs that draw
 random numbers or have effects, and any candidate whose check raises, are
 simulated plainly. tests/test_memo.py holds it to that on every game.
 
@@ -47,7 +46,6 @@ from dsl.types import Type
 FIRST_CHUNK = 8         # calls in a node's first block of leaf values; each next block doubles,
 MAX_CHUNK = 1024        # up to this (most candidates differ early: their leaves stay cheap)
 CHECKPOINT = 64         # frames between full state copies
-ANGLE_TIE = 1e-9        # turn_toward's snap test nearer than this to its bound: decided by the scalar code
 _I64 = np.int64
 
 
@@ -204,13 +202,6 @@ def _node_bytes(node: _Node) -> int:
         b += (st._f.nbytes + st._i.nbytes + st.contact.nbytes + st.surface.nbytes + 1200
               + sum(0 if v is None else 64 + 8 * len(v) for v in st.storage))
     return b
-
-
-def _effect_heading(hx, hy, ax, ay, T):
-    """The heading after the action's turn (the engine's Sim._act)."""
-    if ax != 0.0 or ay != 0.0:
-        return mv.turn_toward(hx, hy, ax, ay, T.turn, T.cos_t, T.sin_t)
-    return hx, hy
 
 
 class _Replay(Sim):
@@ -416,30 +407,25 @@ def _bits_eq(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _effects(hx, hy, tx, ty, T):
-    """movement.turn_toward over arrays (the snap test's near ties and NaNs by
-    the scalar function), with a zero vector leaving the heading as it is."""
+    """movement.turn_toward over arrays, with the same operations (so the same
+    bits), a zero vector leaving the heading as it is."""
     with np.errstate(all="ignore"):
         zero = (tx == 0.0) & (ty == 0.0)
-        same = (tx == hx) & (ty == hy)
-        det = hx * ty - hy * tx
-        dot = hx * tx + hy * ty
-        ang = np.arctan2(np.abs(det), dot)
-        snap = ang <= T.turn
         n = np.sqrt(tx * tx + ty * ty)
-        sx, sy = tx / n, ty / n
+        ux, uy = tx / n, ty / n             # IEEE division, as movement.unit
+        det = hx * uy - hy * ux
         c, s = T.cos_t, T.sin_t
         cw = det < mv.TURN_DET
-        nx = np.where(cw, hx * c + hy * s, hx * c - hy * s)
-        ny = np.where(cw, -hx * s + hy * c, hx * s + hy * c)
-        m = np.sqrt(nx * nx + ny * ny)
-        rx, ry = nx / m, ny / m
-        ex = np.where(snap, sx, rx)
-        ey = np.where(snap, sy, ry)
-        ex = np.where(same | zero, hx, ex)
-        ey = np.where(same | zero, hy, ey)
-        unsure = ~(same | zero) & ~(np.abs(ang - T.turn) > ANGLE_TIE)
-    for j in np.flatnonzero(unsure):
-        ex[j], ey[j] = _effect_heading(float(hx[j]), float(hy[j]), float(tx[j]), float(ty[j]), T)
+        ccw = det > mv.TURN_DET
+        rx = np.where(cw, hx * c + hy * s, hx * c - hy * s)
+        ry = np.where(cw, hy * c - hx * s, hx * s + hy * c)
+        past = rx * uy - ry * ux
+        snap = np.where(cw, past > 0.0, past < 0.0)
+        ex = np.where(snap, ux, rx)
+        ey = np.where(snap, uy, ry)
+        keep = zero | ~(cw | ccw)
+        ex = np.where(keep, hx, ex)
+        ey = np.where(keep, hy, ey)
     return ex, ey
 
 

@@ -31,33 +31,47 @@ RAY_AXIS_EPS = 1e-4   # Graphics.SweepCircle: a direction component below this i
 NEAR_EXIT = 0.1       # Graphics.SweepCircle: a cuboid left within 0.1 is ignored
 MAXT = 1e6            # Graphics.MAXT
 NEAR_DISTANCE = 0.01  # Body.Near: contact
-TURN_DET = 0.0005     # VH.Clamped: rotate clockwise when det(dir, target) < this
+TURN_DET = 0.0005     # VH.Clamped: clockwise below this det(dir, unit target), counter-clockwise above
 
 
 # --- turning -------------------------------------------------------------------------
 
-def turn_toward(hx: float, hy: float, tx: float, ty: float, max_angle: float, cos_a: float, sin_a: float):
-    """The original's VH.Clamped: the heading (hx, hy) (unit) turned toward the
-    nonzero vector (tx, ty) by at most `max_angle` (cos_a, sin_a its cosine and
-    sine): the target's direction itself when it is within `max_angle` (a snap,
-    never an overshoot), else a rotation by `max_angle`, clockwise when
-    det(heading, target) < 0.0005 (so a target exactly behind turns clockwise),
-    counter-clockwise otherwise."""
-    if tx == hx and ty == hy:
-        return hx, hy
-    det = hx * ty - hy * tx
-    dot = hx * tx + hy * ty
-    if math.atan2(abs(det), dot) <= max_angle:
-        n = math.sqrt(tx * tx + ty * ty)
+def unit(tx: float, ty: float):
+    """Vector2.Normalize as the original computes it, v / sqrt(x*x + y*y), with
+    IEEE division where the length is 0 (an underflowing vector: +-inf or NaN;
+    Python would raise)."""
+    n = math.sqrt(tx * tx + ty * ty)
+    if n != 0.0:
         return tx / n, ty / n
+    return (math.copysign(math.inf, tx) if tx != 0.0 else math.nan,
+            math.copysign(math.inf, ty) if ty != 0.0 else math.nan)
+
+
+def turn_toward(hx: float, hy: float, tx: float, ty: float, cos_a: float, sin_a: float):
+    """The original's VH.Clamped: the heading (hx, hy) turned toward the
+    nonzero vector (tx, ty) by one rotation step (cos_a, sin_a: the step's
+    cosine and sine). The target is normalised first (u); with
+    d = det(heading, u): d < 0.0005 rotates clockwise (a target exactly
+    behind, or a hair to its left, turns clockwise), d > 0.0005
+    counter-clockwise, and the rotated heading snaps to u when it has passed
+    it (det(rotated, u) changed sign: > 0 clockwise, < 0 counter-clockwise);
+    d == 0.0005 or NaN (a non-finite u) leaves the heading as it is. The
+    rotated heading is not renormalised (nor is it in the original)."""
+    ux, uy = unit(tx, ty)
+    det = hx * uy - hy * ux
     if det < TURN_DET:
-        nx = hx * cos_a + hy * sin_a
-        ny = -hx * sin_a + hy * cos_a
-    else:
-        nx = hx * cos_a - hy * sin_a
-        ny = hx * sin_a + hy * cos_a
-    n = math.sqrt(nx * nx + ny * ny)
-    return nx / n, ny / n
+        rx = hx * cos_a + hy * sin_a
+        ry = hy * cos_a - hx * sin_a
+        if rx * uy - ry * ux > 0.0:
+            return ux, uy
+        return rx, ry
+    if det > TURN_DET:
+        rx = hx * cos_a - hy * sin_a
+        ry = hx * sin_a + hy * cos_a
+        if rx * uy - ry * ux < 0.0:
+            return ux, uy
+        return rx, ry
+    return hx, hy
 
 
 # --- movement sweeps (t in [0, 1] along the step d) ---------------------------------------

@@ -16,7 +16,7 @@ from tests.test_engine_helpers import Lv, action, empty, forward, game_spec, pla
 
 def turn(h, t, speed=1.0):
     a = 0.05 * speed
-    return mv.turn_toward(h[0], h[1], t[0], t[1], a, math.cos(a), math.sin(a))
+    return mv.turn_toward(h[0], h[1], t[0], t[1], math.cos(a), math.sin(a))
 
 
 def test_turn_is_clamped_to_005_times_speed():
@@ -42,6 +42,59 @@ def test_turn_snaps_to_the_target_instead_of_overshooting():
     assert (hx, hy) == pytest.approx(t, abs=1e-15)
     hx, hy = turn((1.0, 0.0), (1.0, 0.0))
     assert (hx, hy) == (1.0, 0.0)
+
+
+def test_turn_snaps_to_the_normalised_target_on_either_side():
+    # the rotated heading has passed the target: the heading is the target, normalised
+    for ang in (0.03, -0.03, 0.0):
+        t = (7 * math.cos(ang), 7 * math.sin(ang))
+        assert turn((1.0, 0.0), t) == mv.unit(*t)
+    # not passed: the plain rotation, not renormalised (VH.Clamped does not)
+    h = (0.6, 0.8000000000000002)
+    c, s = math.cos(0.05), math.sin(0.05)
+    assert turn(h, (-0.8, 0.6)) == (h[0] * c - h[1] * s, h[0] * s + h[1] * c)
+    assert turn(h, (0.8, -0.6)) == (h[0] * c + h[1] * s, h[1] * c - h[0] * s)
+
+
+def test_a_short_vector_at_a_large_angle_turns_toward_it():
+    # |v| = 0.0004 at 100 degrees to the left: det(dir, v) = 0.00039 < 0.0005, but the
+    # original normalises v first (det 0.98): counter-clockwise
+    a = math.radians(100)
+    hx, hy = turn((1.0, 0.0), (0.0004 * math.cos(a), 0.0004 * math.sin(a)))
+    assert math.isclose(math.atan2(hy, hx), 0.05, abs_tol=1e-12)
+    hx, hy = turn((1.0, 0.0), (1e-9 * math.cos(a), 1e-9 * math.sin(a)))
+    assert math.isclose(math.atan2(hy, hx), 0.05, abs_tol=1e-12)
+    # and at 100 degrees to the right: clockwise
+    hx, hy = turn((1.0, 0.0), (0.0004 * math.cos(a), -0.0004 * math.sin(a)))
+    assert math.isclose(math.atan2(hy, hx), -0.05, abs_tol=1e-12)
+
+
+def test_a_non_finite_vector_leaves_the_heading():
+    h = (0.6, 0.8)
+    inf, nan = math.inf, math.nan
+    # NaN components, an infinite one (normalised: NaN), and one that underflows
+    # to a zero length (normalised by IEEE division: inf and NaN)
+    for t in ((nan, 1.0), (1.0, nan), (inf, 0.0), (-inf, inf), (1e-200, 0.0), (0.0, -1e-170)):
+        assert turn(h, t) == h, t
+
+
+def test_exactly_behind_turns_clockwise_and_det_0_0005_does_not_turn():
+    for t in ((-1.0, 0.0), (-1e-3, 0.0), (-1e6, 0.0)):
+        hx, hy = turn((1.0, 0.0), t)
+        assert math.isclose(math.atan2(hy, hx), -0.05, abs_tol=1e-12)
+    # a target whose normalised det with the heading (1, 0) is exactly 0.0005: no turn
+    x = -math.sqrt(1.0 - 0.0005 ** 2)
+    for _ in range(64):
+        u = mv.unit(x, 0.0005)
+        if u[1] == 0.0005:
+            break
+        x = math.nextafter(x, -math.inf if u[1] > 0.0005 else 0.0)
+    assert mv.unit(x, 0.0005)[1] == 0.0005
+    assert turn((1.0, 0.0), (x, 0.0005)) == (1.0, 0.0)
+    assert turn((1.0, 0.0), (-x, 0.0005)) == (1.0, 0.0)          # ahead-left as well
+    # a hair either side of it: clockwise below, counter-clockwise above
+    assert turn((1.0, 0.0), (x, 0.00049))[1] < 0.0
+    assert turn((1.0, 0.0), (x, 0.00051))[1] > 0.0
 
 
 def test_heading_stays_unit_after_many_turns():
@@ -83,6 +136,13 @@ def test_zero_vector_keeps_the_heading():
     ep.step()
     assert (ep.state.x[0], ep.state.y[0]) == pytest.approx((0.0, 0.04))
     assert (ep.state.hx[0], ep.state.hy[0]) == (0.0, 1.0)
+
+
+def test_a_nan_vector_keeps_the_heading_and_still_moves():
+    ep = one_mover(action(1, math.nan, 1.0), hx=0.0, hy=1.0)
+    ep.step()
+    assert (ep.state.hx[0], ep.state.hy[0]) == (0.0, 1.0)
+    assert (ep.state.x[0], ep.state.y[0]) == pytest.approx((0.0, 0.04))
 
 
 def test_slides_along_the_arena_wall():
