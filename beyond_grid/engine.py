@@ -156,6 +156,19 @@ def _type(name):
 
 # --- the runtime ------------------------------------------------------------------------------------
 
+
+def tile_index(u: float) -> int:
+    """Game.TileFromPoint's index of grid coordinate u (x + W/2): Helper.Round,
+    round(u - 0.5) with halves away from zero. That is floor(u), but for u at
+    the grid's low edge (u == 0, or below about 2^-55, where u - 0.5 rounds to
+    -0.5), which gives -1: outside the grid."""
+    w = u - 0.5
+    f = math.floor(w)
+    frac = w - f
+    if frac > 0.5 or (frac == 0.5 and w > 0.0):
+        return f + 1
+    return f
+
 class Sim:
     """One state being simulated: the `dsl.runtime.Runtime` every compiled
     program calls, and the frame loop.
@@ -577,8 +590,8 @@ class Sim:
     # ------------------------------------------------------------------ Runtime: tiles
     def _tile(self, x: float, y: float):
         surf = self.state.surface
-        j = math.floor(x + self.game.grid_ox)
-        i = math.floor(y + self.game.grid_oy)
+        j = tile_index(x + self.game.grid_ox)
+        i = tile_index(y + self.game.grid_oy)
         if i < 0 or j < 0 or i >= surf.shape[0] or j >= surf.shape[1]:
             return None
         return i, j

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from beyond_grid.engine import NONE, Game
+from beyond_grid.engine import NONE, Game, tile_index
 from dsl.types import Type
 from tests.test_engine_helpers import (Lv, empty, forward, game_spec, let, place, sensor, tpl)
 
@@ -283,3 +283,29 @@ def test_tiles_change_and_read():
     ep.sim.rewrite_tiles("E", "G")
     assert (s.surface == "G").all()
     assert (g.initial_state(3).surface == "G").all()     # the cached initial state is untouched
+
+
+def test_tile_index_is_helper_round_of_u_minus_half():
+    # Helper.Round(u) = round(u - 0.5), halves away from zero: floor(u) except at u = 0
+    assert tile_index(0.0) == -1                    # the grid's low edge is outside it
+    assert tile_index(2.0 ** -60) == -1             # u - 0.5 rounds to -0.5: still outside
+    assert tile_index(2.0 ** -50) == 0
+    assert tile_index(0.5) == 0 and tile_index(math.nextafter(1.0, 0.0)) == 0
+    assert tile_index(1.0) == 1 and tile_index(7.0) == 7 and tile_index(7.999) == 7
+    assert tile_index(8.0) == 8                     # the high edge: outside an 8-wide grid
+    assert tile_index(-0.25) == -1 and tile_index(-1.0) == -2
+    for u in np.random.default_rng(1).uniform(1e-6, 9.0, 500):
+        assert tile_index(float(u)) == math.floor(u)
+
+
+def test_tile_at_the_grids_low_edge_is_outside():
+    surface = np.full((8, 8), "E")
+    spec = game_spec([tpl("A")], "A", setup=[place(0, 0.0, 0.0)], frames=3)
+    ep = Game(spec, level=Lv(np.zeros((8, 8), dtype=bool), surface)).episode(3)
+    sim = ep.sim
+    assert sim.surface(-4.0, 0.5) == ""             # x = -W/2: index -1
+    assert sim.surface(0.5, -4.0) == ""
+    assert sim.surface(-4.0 + 2.0 ** -50, 0.5) == "E"
+    assert sim.surface(-3.999, -3.999) == "E"
+    assert sim.surface(3.999, 3.999) == "E" and sim.surface(4.0, 0.5) == ""
+    assert sim.surface(-4.5, 0.5) == ""
