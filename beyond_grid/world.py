@@ -13,6 +13,17 @@ at their own height, and a ray for radius r runs at that height, so it meets
 only its own radius's walls. Everything else (the arena bounds, the objects)
 is analytic and lives in `beyond_grid.movement`.
 
+Moves (`move_hits`, the original's `Collision.TryVoxels2D`) do not use the
+mesh: they test each solid cell the swept box overlaps with
+`movement.sweep_circle_aabb`, the original's per-cell formula in float64. A
+move is at most 0.04 * speed long, so that is a handful of cells (a ray costs
+as much as several cell tests), and only the per-cell hits give the original's
+answer where it differs from the union's first entry: a disc starting on or
+in a grown tile (t = 0 hits, normals by the slab entered last), convex corners
+(both slabs within 1e-5: a diagonal normal) and near-simultaneous hits of
+several cells (within 1e-4: normals summed), which decide grazing slides past
+wall ends and into corners.
+
 The corners are exact: the original's inflation is square, so no segment
 approximation is needed (the polygon's vertices are at k - r and k + r for
 integer k, computed in float64). A Minkowski sum with a disc would have
@@ -28,19 +39,16 @@ one ray). Otherwise the first 0.1 of the ray is decided cell by cell,
 analytically, over the few cells within reach, and the rest by a second ray
 from 0.1 along (outside every cell, since a cell holding that point would have
 counted). The result is the original's per-cell rule (tests compare it with a
-direct implementation on random levels), with these differences:
+direct implementation on random levels), with this difference:
 
 * the original treats a direction component below 1e-4 as zero (the ray runs
   exactly along the axis); rays here keep the true direction (a difference of
-  at most 1e-4 of the distance);
-* the original's DDA pads the centre line by floor(r) + 1 cells, which sees
-  every cell whose inflated box the ray crosses only for r <= 0.5; here every
-  cell counts whatever the radius (no game casts from a radius above 0.5);
-* moving (`move_hits`), a hit exactly on a convex corner of the union (both
-  slabs entered within 1e-5) gets the original's diagonal normal only in the
-  analytic path; the ray reports one face's normal. Where two cells are hit
-  at the same moment (a concave corner) the original sums their normals; the
-  union has one face there. Both need exact alignment (measure zero).
+  at most 1e-4 of the distance).
+
+There is no difference from the original's DDA walk: it tests the (2p + 1)^2
+cells around every cell the centre line visits, p = floor(r) + 1, which holds
+every cell a disc of radius r can meet from there, and stops only once the
+next cell boundary is past the best hit, so every cell counts, as here.
 
 All the Worlds of a process share one pybullet DIRECT client (`shared_client`),
 each (level, radius) mesh at its own height and identical levels sharing
@@ -63,7 +71,7 @@ from typing import Any
 
 import numpy as np
 
-from beyond_grid.movement import ray_box
+from beyond_grid.movement import ray_box, sweep_circle_aabb
 
 HZ = 60                   # frames per second (display only; the engine steps once per frame)
 MAX_RAYS = 16383          # pybullet returns nothing for 16384 rays in one call
@@ -548,30 +556,35 @@ class World:
 
     # --- movement ----------------------------------------------------------------------
     def move_hits(self, x: float, y: float, dx: float, dy: float, r: float):
-        """The original's `TryVoxels2D` for a disc of radius r moving by (dx, dy)
-        this step: a list of (t, nx, ny) hits, t in [0, 1] the fraction of the
-        step, n the surface normal (against the motion). From outside every
-        inflated tile (the usual case) this is the first entry, by one ray;
-        from inside one, every cell the move touches, analytically."""
+        """The original's `Collision.TryVoxels2D` for a disc of radius r at
+        (x, y) moving by (dx, dy): a list of (t, nx, ny) hits, t in [0, 1] the
+        fraction of the move, n the surface normal, one per solid cell its
+        sweep meets (`movement.sweep_circle_aabb`, t = 0 for a cell it starts
+        in; no 0.1 rule here), in the original's order (rows up, then columns
+        right), so `movement.move` merges near-simultaneous hits as it does.
+        The cells are those the swept box, grown by r + 0.5, overlaps (the
+        original's range; no cell outside it can be met)."""
         if not self.any_solid:
             return ()
         L = math.sqrt(dx * dx + dy * dy)
-        if self.clearance(x, y) - r > L + 1e-9:
+        if self.clearance(x, y) - r > L + 1e-9:     # no solid cell within reach
             return ()
-        if self.inside(x, y, r):
-            return self._move_hits_exact(x, y, dx, dy, r)
-        z = self._ensure_body(r)
-        f, nx, ny = self._cast1(x, y, x + dx, y + dy, z)
-        if f is None:
-            return ()
-        return ((f, nx, ny),)
-
-    def _move_hits_exact(self, x, y, dx, dy, r):
-        from beyond_grid.movement import sweep_circle_aabb
-        reach = r + 0.5 + math.sqrt(dx * dx + dy * dy)
+        e = r + 0.5
+        ox, oy = self.ox, self.oy
+        x1, y1 = x + dx, y + dy
+        j0 = max(math.floor((x if x < x1 else x1) - e + ox), 0)
+        j1 = min(math.floor((x if x > x1 else x1) + e + ox), self.W - 1)
+        i0 = max(math.floor((y if y < y1 else y1) - e + oy), 0)
+        i1 = min(math.floor((y if y > y1 else y1) + e + oy), self.H - 1)
         hits = []
-        for (cx, cy) in self._cells_near(x, y, reach):
-            h = sweep_circle_aabb(x, y, dx, dy, r, cx, cy, 0.5, 0.5)
-            if h is not None:
-                hits.append(h)
+        rows = self._rows
+        sweep = sweep_circle_aabb
+        for i in range(i0, i1 + 1):
+            row = rows[i]
+            cy = i + 0.5 - oy
+            for j in range(j0, j1 + 1):
+                if row[j]:
+                    h = sweep(x, y, dx, dy, r, j + 0.5 - ox, cy, 0.5, 0.5)
+                    if h is not None:
+                        hits.append(h)
         return hits
