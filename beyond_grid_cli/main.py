@@ -31,6 +31,7 @@ import sys
 from beyond_grid.specio import SpecError
 from dsl import DslError
 from dsl.__main__ import read_program
+from synth.runs import RunError, checkpoint_to_resume, open_recorder, run_to_end
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130    # the shell's code for a program ended by SIGINT
@@ -345,17 +346,6 @@ def _seed_count(game, n: int | None) -> None:
         raise CliError(str(exc)) from None
 
 
-def _keep_checkpoint(out: str, args) -> None:
-    """A new search does not silently replace an earlier one's checkpoint
-    (its state.json: what --resume goes on from)."""
-    if args.resume and args.overwrite:
-        raise CliError("--resume goes on from --out's state.json and --overwrite replaces it: give one")
-    if not args.resume and not args.overwrite and os.path.exists(os.path.join(out, "state.json")):
-        how = "" if getattr(args, "auto", False) else "--resume goes on from it, "
-        raise CliError(f"--out {out} holds an earlier search (its state.json): "
-                       f"{how}--overwrite starts afresh in its place")
-
-
 def cmd_search(args) -> int:
     if args.list_antipatterns:
         return _list_antipatterns()
@@ -370,25 +360,14 @@ def cmd_search(args) -> int:
                            f"at most {COUNTS_MAX_SIZE} (the kept expressions are built), got {size}")
         return _print_counts(game.spec, size, cfg)
     from beyond_grid.engines import game_from_source
-    from synth.pool import PoolError
-    from synth.record import Recorder
-    from synth.search import ResumeError, Search, load_state
+    from synth.search import Search
     out = args.out or f"out/search/{game.spec.name.lower()}"
     _seed_count(game, args.seeds)
-    _keep_checkpoint(out, args)
-    state = None
-    if args.resume:
-        try:
-            state = load_state(f"{out}/state.json")
-        except ResumeError as exc:
-            raise CliError(str(exc)) from None
-    try:
-        recorder = Recorder(out, quiet=args.quiet, append=state is not None)
-    except OSError as exc:
-        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    state = checkpoint_to_resume(out, resume=args.resume, overwrite=args.overwrite)
+    recorder = open_recorder(out, resumed=state is not None, quiet=args.quiet)
     try:
         run = Search(game.spec, cfg, recorder, game_from_source, checkpoint=recorder.checkpoint, resume=state)
-    except (ResumeError, ValueError) as exc:
+    except ValueError as exc:       # a checkpoint of another search (ResumeError) too
         raise CliError(str(exc)) from None
     budget = f"{cfg.minutes:g} min" if cfg.minutes else "no time limit"
     bound = f", sizes up to {cfg.max_size}" if cfg.max_size else ""
@@ -396,11 +375,7 @@ def cmd_search(args) -> int:
         how = "resuming" if state is not None else "searching"
         print(f"{how} {game.spec.name}: {budget}{bound}, {cfg.workers} worker(s) ({cfg.backend}), "
               f"writing {out}/ (Ctrl-C ends it cleanly; --resume goes on)", file=sys.stderr)
-    try:
-        result = run.run()
-    except PoolError as exc:
-        raise CliError(str(exc)) from None
-
+    result = run_to_end(run)
     c = result.counters
     rpt = f"{c['rollouts'] / c['tested']:.2f}" if c["tested"] else "-"
     return _report(game, recorder, result, args.no_pictures,
@@ -412,9 +387,7 @@ def cmd_search(args) -> int:
 def cmd_sketch(args) -> int:
     """A sketch search (synth.sketch): the best completed policy per fragment size."""
     from beyond_grid.engines import game_from_source
-    from synth.pool import PoolError
-    from synth.record import Recorder
-    from synth.search import ResumeError, SearchConfig, load_state
+    from synth.search import SearchConfig
     from synth.sketch import SketchError, SketchSearch
     if args.auto:
         return _cmd_autosketch(args)
@@ -430,28 +403,17 @@ def cmd_sketch(args) -> int:
                        snapshot_every=args.snapshot_every)
     out = args.out or f"out/sketch/{game.spec.name.lower()}"
     _seed_count(game, args.seeds)
-    _keep_checkpoint(out, args)
-    state = None
-    if args.resume:
-        try:
-            state = load_state(f"{out}/state.json")
-        except ResumeError as exc:
-            raise CliError(str(exc)) from None
+    state = checkpoint_to_resume(out, resume=args.resume, overwrite=args.overwrite)
     try:
         cfg.check()
         run = SketchSearch(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source,
                            checkpoint=f"{out}/state.json", resume=state)
-    except (SketchError, ResumeError, ValueError) as exc:
+    except (SketchError, ValueError) as exc:      # a checkpoint of another search (ResumeError) too
         raise CliError(str(exc)) from None
-    try:
-        recorder = Recorder(out, quiet=args.quiet, append=state is not None)
-    except OSError as exc:
-        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    # the recorder (which starts the history afresh) only once the sketch is known to be good
+    recorder = open_recorder(out, resumed=state is not None, quiet=args.quiet)
     run.on_record = recorder
-    try:
-        result = run.run()
-    except PoolError as exc:
-        raise CliError(str(exc)) from None
+    result = run_to_end(run)
     files = recorder.finish(result, None, picture=False)
     print(f"{game.spec.name}: sketch {result.sketch} (hole: {result.hole}"
           f"{', may use #0' if result.binder else ''}); stopped ({result.stopped}) after "
@@ -469,8 +431,6 @@ def _cmd_autosketch(args) -> int:
     each hole searched bottom-up, one budget (synth.autosketch)."""
     from beyond_grid.engines import game_from_source
     from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, AutoSketch
-    from synth.pool import PoolError
-    from synth.record import Recorder
     from synth.search import SearchConfig
     if args.sketch is not None:
         raise CliError(f"sketch --auto makes its own sketches; drop the SKETCH argument ({args.sketch!r})")
@@ -498,19 +458,13 @@ def _cmd_autosketch(args) -> int:
                       parents=args.parents, reference=not args.no_reference)
     out = args.out or f"out/autosketch/{game.spec.name.lower()}"
     _seed_count(game, args.seeds)
-    _keep_checkpoint(out, args)
-    stale = os.path.join(out, "state.json")
-    if args.overwrite and os.path.exists(stale):
-        os.remove(stale)        # an auto sketch keeps no checkpoint: the old one would not match its history
+    checkpoint_to_resume(out, overwrite=args.overwrite, resumable=False)
     try:
         cfg.check()
         run = AutoSketch(game.spec, cfg, auto, None, game_from_source)
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    try:
-        recorder = Recorder(out, quiet=args.quiet)
-    except OSError as exc:
-        raise CliError(f"--out {out}: cannot write: {exc.strerror or exc}") from None
+    recorder = open_recorder(out, resumable=False, quiet=args.quiet)   # an auto sketch keeps no checkpoint
 
     def on_record(rec):
         recorder(rec)
@@ -529,11 +483,7 @@ def _cmd_autosketch(args) -> int:
         budget = f"{minutes:g} min" if minutes else "no time limit"
         print(f"auto sketching {game.spec.name}: {budget}, hole sizes {', '.join(map(str, sizes))}, "
               f"{workers} worker(s), writing {out}/ (Ctrl-C ends it cleanly)", file=sys.stderr)
-    try:
-        result = run.run()
-    except PoolError as exc:
-        raise CliError(str(exc)) from None
-
+    result = run_to_end(run)
     return _report(game, recorder, result, args.no_pictures,
                    f"{game.spec.name}: auto sketch stopped ({result.stopped}) after {result.elapsed:.1f}s; "
                    f"tested {result.tested} candidates ({result.plain_tested} in the plain search), "
@@ -789,7 +739,7 @@ def main(argv: list[str] | None = None) -> int:
         return args.fn(args)
     except DslError as err:
         print(f"error: {err.one_line()}", file=sys.stderr)
-    except (SpecError, CliError) as err:
+    except (SpecError, CliError, RunError) as err:
         print(f"error: {err}", file=sys.stderr)
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
