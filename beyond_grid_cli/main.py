@@ -169,7 +169,7 @@ def cmd_play(args) -> int:
 def cmd_render(args) -> int:
     from pathlib import Path
     from beyond_grid.render import check_output, record
-    from beyond_grid.replay import ReplayError, describe, search_result, write_replay
+    from beyond_grid_apps.replay import ReplayError, describe, search_result, write_replay
     out = args.output
     html = Path(out).suffix.lower() in (".html", ".htm")
     worst = None
@@ -731,7 +731,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["ppo"]:
         # ppo owns its options (argparse's REMAINDER would not pass a leading --help on)
-        from beyond_grid.envs.ppo import main as ppo_main
+        from beyond_grid_apps.ppo import main as ppo_main
         return ppo_main(argv[1:])
     ap = build_parser()
     args = ap.parse_args(argv)

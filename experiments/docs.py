@@ -41,7 +41,7 @@ def inputs() -> dict[str, list[Path]]:
     exp = ROOT / "experiments"
     page_code = [exp / "game_docs.py", ROOT / "beyond_grid" / "describe.py"]
     picture_code = [exp / "game_docs.py", ROOT / "beyond_grid" / "render.py"]
-    replay_code = [exp / "replays.py", *sorted((ROOT / "beyond_grid" / "replay").glob("*.py"))]
+    replay_code = [exp / "replays.py", *sorted((ROOT / "beyond_grid_apps" / "replay").glob("*.*"))]
     out: dict[str, list[Path]] = {}
     every = []
     for name in game_names():

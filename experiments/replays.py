@@ -1,6 +1,6 @@
 """Interactive replays of every game's reference policy on its first
 evaluation seed, for the rules pages: docs/replays/<lowercase name>.html
-(beyond_grid.replay; each page self-contained, under ~700 KB), and with
+(beyond_grid_apps.replay; each page self-contained, under ~700 KB), and with
 --screenshot a picture of one of them in a real browser
 (docs/images/replay.png; needs the playwright package and Debian's
 chromium, no browser download).
@@ -28,7 +28,7 @@ CHROMIUM = "/usr/bin/chromium"
 def one(args) -> dict:
     name, out_dir = args
     from beyond_grid.engines import load_game
-    from beyond_grid.replay import write_replay
+    from beyond_grid_apps.replay import write_replay
     game = load_game(name)
     policy = game.compile(game.spec.policies["reference"], origin=f"{game.spec.file}: reference")
     seed = game.spec.seeds[0]

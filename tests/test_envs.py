@@ -303,7 +303,7 @@ def test_ppo_trains_evaluates_saves_and_reloads(tmp_path):
     pytest.importorskip("sb3_contrib")
     import json
 
-    from beyond_grid.envs import ppo
+    from beyond_grid_apps import ppo
     out = tmp_path / "run"
     common = ["--envs", "2", "--vec", "batched", "--n-steps", "32", "--episode-frames", "60",
               "--eval-seeds", "2", "--eval-frames", "60", "--quiet", "--out", str(out)]
@@ -321,7 +321,7 @@ def test_ppo_successive_halving(tmp_path):
     pytest.importorskip("sb3_contrib")
     import json
 
-    from beyond_grid.envs import ppo
+    from beyond_grid_apps import ppo
     out = tmp_path / "tune"
     args = ["Chase", "--frames", "1200", "--tune", "--tune-seeds", "1", "--envs", "2", "--vec",
             "batched", "--episode-frames", "40", "--eval-seeds", "2", "--eval-frames", "40",
@@ -334,6 +334,6 @@ def test_ppo_successive_halving(tmp_path):
 
 
 def test_ppo_parser():
-    from beyond_grid.envs import ppo
+    from beyond_grid_apps import ppo
     a = ppo.build_parser().parse_args(["MouseCats"])
     assert a.frames == 2e5 and a.envs == 8 and not a.tune

@@ -1,7 +1,15 @@
-"""The dependency order is one way: dsl <- beyond_grid <- synth <- beyond_grid_cli.
-Each package is imported (every module of it) in a fresh interpreter and
-sys.modules is checked; every import statement, function-level ones too, is
-checked in the source; and the engine satisfies synth's protocols."""
+"""The dependency order is one way, layer by layer:
+
+    dsl <- beyond_grid (the engine) <- synth (the search, which imports no
+    engine) <- beyond_grid_apps, agent_tools <- beyond_grid_cli
+    <- experiments, benchmarks
+
+A package may import the layers below its own, never its own layer's other
+packages or a layer above. Each package is imported (every module of it and
+of its subpackages) in a fresh interpreter and sys.modules is checked; every
+import statement, function-level ones too, is checked in the source of every
+module of every package and subpackage; and the engine satisfies synth's
+protocols."""
 import ast
 import json
 import subprocess
@@ -11,38 +19,70 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-ORDER = ["dsl", "beyond_grid", "synth", "beyond_grid_cli"]
+LAYERS = [["dsl"], ["beyond_grid"], ["synth"], ["beyond_grid_apps", "agent_tools"], ["beyond_grid_cli"],
+          ["experiments", "benchmarks"]]
+PACKAGES = [p for layer in LAYERS for p in layer]
+
+
+def layer_of(pkg: str) -> int:
+    return next(k for k, layer in enumerate(LAYERS) if pkg in layer)
+
+
+def forbidden(pkg: str) -> set[str]:
+    """The packages `pkg` must not import: its own layer's others and every layer above."""
+    k = layer_of(pkg)
+    return {p for layer in LAYERS[k:] for p in layer} - {pkg}
+
+
+def sources(pkg):
+    return sorted((ROOT / pkg).rglob("*.py"))
 
 
 def modules(pkg):
-    return sorted(f"{pkg}.{p.stem}" if p.stem != "__init__" else pkg
-                  for p in (ROOT / pkg).glob("*.py") if p.stem != "__main__")
+    out = []
+    for path in sources(pkg):
+        parts = list(path.relative_to(ROOT).with_suffix("").parts)
+        if parts[-1] == "__main__":
+            continue
+        if parts[-1] == "__init__":
+            parts.pop()
+        out.append(".".join(parts))
+    return out
 
 
-@pytest.mark.parametrize("pkg", ORDER[:-1])
+def test_every_package_is_in_a_layer():
+    found = {p.parent.name for p in ROOT.glob("*/__init__.py")} - {"tests", "game_specs"}
+    assert found == set(PACKAGES)
+
+
+@pytest.mark.parametrize("pkg", [p for p in PACKAGES if p not in LAYERS[-1]])
 def test_importing_a_package_loads_nothing_above_it(pkg):
-    above = ORDER[ORDER.index(pkg) + 1:]
+    # modules whose optional extra is not installed (torch for the PPO trainer) are skipped
     code = ("import importlib, json, sys\n"
-            f"for m in {modules(pkg)!r}: importlib.import_module(m)\n"
+            f"for m in {modules(pkg)!r}:\n"
+            "    try: importlib.import_module(m)\n"
+            "    except ImportError as e:\n"
+            "        if e.name is None or e.name.split('.')[0] in " + repr(PACKAGES) + ": raise\n"
             "print(json.dumps(sorted({k.split('.')[0] for k in sys.modules})))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode == 0, r.stderr
     loaded = set(json.loads(r.stdout))
-    assert not loaded & set(above), f"{pkg} loads {sorted(loaded & set(above))}"
+    assert not loaded & forbidden(pkg), f"{pkg} loads {sorted(loaded & forbidden(pkg))}"
 
 
-@pytest.mark.parametrize("pkg", ORDER)
+@pytest.mark.parametrize("pkg", PACKAGES)
 def test_no_import_statement_reaches_up(pkg):
-    above = set(ORDER[ORDER.index(pkg) + 1:])
+    above = forbidden(pkg)
     bad = []
-    for path in sorted((ROOT / pkg).glob("*.py")):
+    for path in sources(pkg):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             names = []
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 names = [node.module]
-            bad += [f"{path.name}:{node.lineno} {n}" for n in names if n.split(".")[0] in above]
+            rel = path.relative_to(ROOT)
+            bad += [f"{rel}:{node.lineno} {n}" for n in names if n.split(".")[0] in above]
     assert not bad, bad
 
 

@@ -1,4 +1,4 @@
-"""Interactive HTML replays (beyond_grid.replay, dsl.branches): the trace
+"""Interactive HTML replays (beyond_grid_apps.replay, dsl.branches): the trace
 says which branch acted and what the policy read, tracing changes no score,
 the page is one self-contained file, `render -o x.html` and `--from` work,
 and, in a real browser (Debian's chromium driven by Playwright), the page
@@ -15,7 +15,7 @@ import pytest
 
 from beyond_grid.engine import Game
 from beyond_grid.registry import load_game_spec
-from beyond_grid.replay import (ReplayError, capture, pack, page_data, program_markup, render_page, runs,
+from beyond_grid_apps.replay import (ReplayError, capture, pack, page_data, program_markup, render_page, runs,
                                 search_result, unpack, write_replay)
 from dsl import parse, pretty, to_text
 from dsl.branches import Probe, if_paths, layout
@@ -338,3 +338,13 @@ def test_the_page_plays_and_highlights_the_branch_in_a_browser(tmp_path):
             assert errors == [], errors
         finally:
             browser.close()
+
+
+def test_the_page_script_is_valid_javascript():
+    """The replay's script is a real .js file (package data): node parses it."""
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("no node here to parse the script")
+    script = Path(__file__).resolve().parents[1] / "beyond_grid_apps" / "replay" / "page.js"
+    r = subprocess.run([node, "--check", str(script)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr

@@ -10,7 +10,7 @@
   (`beyond_grid.envs.vec`);
 * `parallel_env(game)`, `aec_env(game)`: PettingZoo multi-agent envs
   (`beyond_grid.envs.multi`);
-* `beyond_grid.envs.ppo.main(argv)`: MaskablePPO training.
+* `beyond_grid_apps.ppo.main(argv)`: MaskablePPO training.
 """
 from __future__ import annotations
 

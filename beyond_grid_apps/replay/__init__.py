@@ -4,7 +4,7 @@ draws it, beside the program pretty-printed with the branch every `if` took
 at the current frame highlighted and the sensor values it read on hover;
 the score over time and the reward events run along a timeline.
 
-    from beyond_grid.replay import write_replay
+    from beyond_grid_apps.replay import write_replay
     info = write_replay(game, policy, [3, 4], "replay.html")
 
 What the page shows comes from the engine's trace (`Game.episode(...,
@@ -18,10 +18,12 @@ leaves out the sides of the `<` comparisons, then keeps fewer positions
 """
 from __future__ import annotations
 
+import functools
 import html
 import json
 import math
 from collections import Counter
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -351,9 +353,19 @@ def page_data(game, policy, raws: list[dict], every: int = 1, note: str = "", co
             "episodes": episodes, "note": note}
 
 
+@functools.lru_cache(maxsize=1)
+def _page_parts() -> tuple[str, str, str]:
+    """The page's HTML, style and script (package data beside this module).
+    The script draws the arena as `beyond_grid.render.Painter` does and
+    reads the data `page_data` writes."""
+    here = resources.files(__package__)
+    return tuple(here.joinpath(f"page.{ext}").read_text(encoding="utf-8")   # type: ignore[return-value]
+                 for ext in ("html", "css", "js"))
+
+
 def render_page(data: dict) -> str:
     """The self-contained HTML for page data."""
-    from beyond_grid.replay.page import CSS, HTML, JS
+    HTML, CSS, JS = _page_parts()
     blob = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
     title = f"{data['game']} replay"
     return (HTML.replace("%TITLE%", html.escape(title)).replace("%CSS%", CSS)

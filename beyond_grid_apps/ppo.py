@@ -1,6 +1,6 @@
 """MaskablePPO (sb3-contrib) on one game, as the paper's section 6 baseline.
 
-    python -m beyond_grid.envs.ppo GAME --frames N --envs E [--tune] --out DIR
+    python -m beyond_grid_apps.ppo GAME --frames N --envs E [--tune] --out DIR
     (the CLI wires it as `beyond-grid ppo ...`: `main(argv)`)
 
 * frames count simulator frames (an agent step is `--frame-skip` frames);
