@@ -83,10 +83,12 @@ class ToyRuntime:
 
     def end_frame(self):
         for o in self.pending_destroy:
-            if 0 <= o < len(self.objs) and self.objs[o] is not None:
-                held = self.objs[o].equipped
-                if held >= 0 and self.objs[held] is not None:
-                    self.objs[held].holder = NONE
+            gone = self.objs[o] if 0 <= o < len(self.objs) else None
+            if gone is not None:
+                held = gone.equipped
+                item = self.objs[held] if held >= 0 else None
+                if item is not None:
+                    item.holder = NONE
                 self.objs[o] = None
                 for other in self.objs:
                     if other is not None:

@@ -33,6 +33,7 @@ from __future__ import annotations
 import bisect
 import time
 from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 from dsl.errors import DslError
 from dsl.grammar import HOLE
@@ -296,8 +297,9 @@ class AutoSketch(Search):
                 sub = SketchSearch(self.spec, text, sub_cfg, CONSTANT_CONDITIONS, None, self.game_factory)
             except (SketchError, DslError, ValueError):
                 continue
-            rec = {"n": len(self.sketches) + 1, "sketch": to_text(sub.sk.node), "hole": str(sub.sk.type),
-                   "bound": bound, "parent": parent.program, "parent_score": parent.score}
+            rec: dict[str, Any] = {"n": len(self.sketches) + 1, "sketch": to_text(sub.sk.node),
+                                   "hole": str(sub.sk.type), "bound": bound, "parent": parent.program,
+                                   "parent_score": parent.score}
             self._emit("sketch", **rec)
             rec.update(first=index, candidates=0)
             self.sketches.append(rec)

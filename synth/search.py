@@ -584,6 +584,7 @@ class Search:
             self._emit("error", program=text, index=BASELINE, seed=None, error=f"parse: {exc}")
             return
         known = self.known_baseline
+        scores: dict | None
         if known is not None:
             # deterministic scores: an earlier search's are these rollouts' results
             scores = {s: known[s] for s in self.seeds}

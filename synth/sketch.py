@@ -269,7 +269,7 @@ class SketchSearch(Search):
             view.free[0] = st.free[i] and not sk.binder
             view.mask[0] = st.mask[i] | self.fixed_mask
             ok = filt.reject(view, 0) is None
-            program = None
+            program: Node | None = None
             if ok:
                 program = fill(sk.node, st.node(i))
                 try:                   # e.g. a maxDirection whose body only the fragment could make depend on #0
@@ -284,7 +284,7 @@ class SketchSearch(Search):
                 c["enum_s"] += t2 - t + clock() - t3
                 t = clock()
                 continue
-            if ok:
+            if ok and program is not None:
                 item = (index, to_text(program), st.length[i])
                 index += 1
                 c["enum_s"] += t2 - t + clock() - t3
