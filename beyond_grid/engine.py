@@ -45,8 +45,8 @@ from typing import Any, Callable, Iterable, cast
 import numpy as np
 
 from beyond_grid import movement as mv
-from beyond_grid import rng
-from beyond_grid.rng import MASK, _mix
+from beyond_grid import level as lvl
+from beyond_grid.rng import PCG32
 from beyond_grid.state import State
 from beyond_grid.world import MAXT, World
 
@@ -61,7 +61,6 @@ VISION_COS = -1.0           # Template.visionCos: everything in view
 HOLD_DROP = 0.1             # a held item sits 0.1 below the top of its holder
 PASS = (0, False, 0.0, 0.0)
 CLOSEST_START = 1000.0      # closest's running min starts here (dsl.grammar)
-_TWO53 = 1.0 / (1 << 53)
 _BLOCK = 32                  # rays per cached block of a batched sweep (maxDirection's 32)
 
 
@@ -184,6 +183,7 @@ class Sim:
         self._still_frame = -1              # ... it saw last, this frame number
         self._still_key: tuple | None = None
         self._blind: bool | None = None     # settled(): no program here reads the frame count
+        self.drew = False                   # the last frame drew a random number
         self.bind(state)
 
     # ------------------------------------------------------------------ mirrors
@@ -192,9 +192,6 @@ class Sim:
         self.world: World | None = state.world
         self.storage = state.storage
         self.contact = state.contact
-        seed = _mix(state.seed & MASK)
-        self._h_setup = _mix(seed ^ rng.SETUP)
-        self._h_frame = _mix(seed ^ rng.FRAME)
         self.reload()
 
     def reload(self) -> None:
@@ -612,9 +609,10 @@ class Sim:
             self._events.append({"type": "reward", "amount": amount})
 
     def create(self, template: int) -> int:
-        """State's CREATE: the lowest free slot, a random free tile, a random
-        heading; the template's lets evaluated in order. NONE if either is
-        missing."""
+        """Script's CREATE: the lowest free slot; a random position
+        (State.RandomPosition, drawn even when no slot is free); a random
+        heading; then the template's lets, in order. NONE if the slot or the
+        position is missing (and then no heading is drawn)."""
         s = self.state
         ALIVE = self.ALIVE
         slot = NONE
@@ -625,42 +623,26 @@ class Sim:
         if slot < 0 and len(ALIVE) < s.capacity:
             slot = len(ALIVE)
         T = self.T[template]
-        draws = rng.Draws(s.seed, rng.SPAWN, s.frame, s.spawns)
-        s.spawns += 1
-        p = self._random_position(T, draws)
+        p = self._random_position(T)
         if slot < 0 or p is None:
             return NONE
-        a = draws.unit() * rng.TAU
-        self._init_object(slot, template, p[0], p[1], math.cos(a), math.sin(a))
+        hx, hy = s.rng.direction()
+        self._init_object(slot, template, p[0], p[1], hx, hy)
         return slot
 
-    def _random_position(self, T: TemplateInfo, draws):
-        """State.RandomPosition: a tile holding no solid and no object centre,
-        uniform among those; then a uniform point inside it keeping the
-        footprint inside the tile (the tile's centre along an axis where the
-        object is wider than 1)."""
+    def _random_position(self, T: TemplateInfo):
+        """State.RandomPosition (beyond_grid.level.random_tile and
+        point_in_tile): a tile holding no solid and no object centre, then a
+        point inside it; None when there is none."""
         w = cast(World, self.world)          # random positions need the level's tiles
         W, H = w.W, w.H
-        ox, oy = w.ox, w.oy
-        taken = set()
         X, Y = self.X, self.Y
-        for o in self._objs:
-            j = min(max(math.floor(X[o] + ox), 0), W - 1)
-            i = min(max(math.floor(Y[o] + oy), 0), H - 1)
-            taken.add(j + i * W)
-        free = w.free_flat
-        if taken:
-            free = [f for f in free if f not in taken]
-        if not free:
+        occupied = [lvl.tile_index(X[o], Y[o], W, H) for o in self._objs]
+        gen = self.state.rng
+        f = lvl.random_tile(w.solid, occupied, gen)
+        if f is None:
             return None
-        f = free[min(int(draws.unit() * len(free)), len(free) - 1)]
-        i, j = divmod(f, W)
-        cx = j + 0.5 - ox
-        cy = i + 0.5 - oy
-        sx, sy = T.size_x, T.size_y
-        x = cx if sx > 1 else draws.uniform(cx - 0.5 + 0.5 * sx, cx + 0.5 - 0.5 * sx)
-        y = cy if sy > 1 else draws.uniform(cy - 0.5 + 0.5 * sy, cy + 0.5 - 0.5 * sy)
-        return x, y
+        return lvl.point_in_tile(f, W, H, (T.size_x, T.size_y), gen)
 
     def _init_object(self, o, template, x, y, hx, hy) -> None:
         self._cache.clear()
@@ -784,27 +766,14 @@ class Sim:
             self.state.pending.append(o)
 
     # ------------------------------------------------------------------ Runtime: randomness
-    def _unit(self, me: int) -> float:
-        """The next draw of `me` this frame: rng.unit(seed, stream, me + 1,
-        frame, k) for its k-th draw (stream SETUP before frame 1, FRAME after;
-        the (seed, stream) part of the hash is computed once)."""
-        s = self.state
-        d = s.draws
-        k = d.get(me, 0) + 1
-        d[me] = k
-        f = s.frame
-        h = self._h_frame if f else self._h_setup
-        return (_mix(_mix(_mix(h ^ ((me + 1) & MASK)) ^ (f & MASK)) ^ k) >> 11) * _TWO53
-
     def uniform(self, me: int, lo: float, hi: float) -> float:
-        return lo + (hi - lo) * self._unit(me)
+        return self.state.rng.uniform(lo, hi)
 
     def coin(self, me: int) -> bool:
-        return self._unit(me) < 0.5
+        return self.state.rng.next_bool()
 
     def random_direction(self, me: int):
-        a = rng.TAU * self._unit(me)
-        return (math.cos(a), math.sin(a))
+        return self.state.rng.direction()
 
     # ------------------------------------------------------------------ the frame
     def _move(self, o: int, T: TemplateInfo, dx: float, dy: float) -> None:
@@ -875,8 +844,7 @@ class Sim:
         g = self.game
         self._cache.clear()
         s.frame += 1
-        s.draws.clear()
-        s.spawns = 0
+        rng0 = s.rng.state
         s.pending.clear()
         score0 = s.score
         tracing = self.trace is not None
@@ -921,6 +889,7 @@ class Sim:
         if s.pending:
             self._destroys()
         self.flush()
+        self.drew = s.rng.state != rng0
         reward = s.score - score0
         if tracing:
             for ob in snapshot:
@@ -957,7 +926,8 @@ class Sim:
     def settled(self) -> bool:
         """Whether the world has stopped: the frame just played left the state
         exactly as it found it (every array bit for bit, storage, score; the
-        frame count aside) and drew no random number. Nothing but randomness
+        frame count aside) and drew no random number (the generator did not
+        move: a frame that draws changes the state it hands on). Nothing
         reads the frame count, so every later frame is that frame again: a
         rollout may jump to its last frame, with the same score and state as
         if it had played them. Call it after each step: it compares with what
@@ -972,7 +942,7 @@ class Sim:
             return False
         seen = self._still_frame == s.frame - 1
         self._still_frame = s.frame
-        if s.draws or s.spawns:
+        if self.drew:
             self._still = self._still_key = None
             return False
         # the cheap part first: whatever commonly changes while things stand still
@@ -1216,7 +1186,7 @@ def _state_key(s: State) -> tuple:
     """Everything an episode's future depends on but the frame count, exactly
     (floats by their bits: pickle writes a float's 8 bytes)."""
     return (s._f.view(np.int64).tobytes(), s._i.tobytes(), s.alive.tobytes(), s.contact.tobytes(),
-            s.surface.tobytes(), pickle.dumps((s.storage, s.score, s.n, s.pending), 5))
+            s.surface.tobytes(), pickle.dumps((s.storage, s.score, s.n, s.pending, s.rng.state, s.rng.inc), 5))
 
 
 # --- episodes -----------------------------------------------------------------------------------------
@@ -1438,7 +1408,8 @@ class Game:
         if st is None:
             lv = self.level(seed)
             w = self.world(seed)
-            st = State(seed, np.asarray(lv.surface), world=w, level=lv)
+            gen = lv.generator() if hasattr(lv, "generator") else PCG32(seed)
+            st = State(seed, np.asarray(lv.surface), world=w, level=lv, rng=gen)
             sim = Sim(self, st)
             for fn in self.setup:
                 if fn is not None:

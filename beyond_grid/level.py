@@ -22,10 +22,16 @@ consecutive ones, for a multi-layer pattern), which is how "scanning z from
 the surface layer up" decides where it applies: grass patterns can only match
 the surface and air/wall patterns only the solid layer.
 
-Randomness is `rng.Draws(seed, rng.LEVEL)`: one draw per `apply` that
-matches, so a level is a pure function of the spec's rules and the seed.
-`random_position` is the original's placement rule for `create` (a random
-free tile, 20 tries, then reservoir sampling; a jitter inside the tile).
+Randomness is the episode's generator (`rng.PCG32(seed)`, the original's
+`State.lcg`): one `Next(matches)` per `apply` that matches, the matches listed
+as the original's MJ.Matches lists them (symmetry by symmetry, then layer,
+row, column). The level rules come first in every game file, so the level is
+a pure function of the rules and the seed, and the generator's state after
+them (`Level.rng_after`) is where the setup lines go on drawing.
+`random_tile` / `random_position` are the original's placement rule for
+`create` (State.RandomPosition: a random free tile, 20 tries, then
+reservoir sampling, or a uniform pick when over 3/4 is taken; a jitter
+inside the tile), with its draws and its float32 arithmetic.
 """
 from __future__ import annotations
 
@@ -135,7 +141,7 @@ def _match_mask(grid: np.ndarray, pat: np.ndarray) -> np.ndarray:
     return mask
 
 
-def apply_rule(grid: np.ndarray, pattern: str, replacement: str, draws: rng.Draws) -> bool:
+def apply_rule(grid: np.ndarray, pattern: str, replacement: str, gen: rng.PCG32) -> bool:
     """Rewrite one random match of the rule (any symmetry); False if none matches."""
     found = []
     total = 0
@@ -146,7 +152,7 @@ def apply_rule(grid: np.ndarray, pattern: str, replacement: str, draws: rng.Draw
             total += len(idx)
     if total == 0:
         return False
-    k = draws.below(total)
+    k = gen.next_int(total)
     for pat, rep, idx in found:
         if k < len(idx):
             mz, my, mx = pat.shape
@@ -166,19 +172,19 @@ def par_rule(grid: np.ndarray, a: str, b: str) -> None:
     layer[layer == BYTE[a]] = BYTE[b]
 
 
-def run_rules(grid: np.ndarray, rules: Sequence, draws: rng.Draws) -> None:
+def run_rules(grid: np.ndarray, rules: Sequence, gen: rng.PCG32) -> None:
     """Run LevelRule steps (beyond_grid.spec.LevelRule) on the grid, in order."""
     for step in rules:
         op = step.op
         if op == "apply":
             (p, r), = step.rules
-            apply_rule(grid, p, r, draws)
+            apply_rule(grid, p, r, gen)
         elif op == "markov":
-            while any(apply_rule(grid, p, r, draws) for p, r in step.rules):
+            while any(apply_rule(grid, p, r, gen) for p, r in step.rules):
                 pass      # any() stops at the first rule that matched: start again from the top
         elif op == "for":
             for _ in range(step.count):
-                run_rules(grid, step.body, draws)
+                run_rules(grid, step.body, gen)
         elif op == "par":
             (a, b), = step.rules
             par_rule(grid, a, b)
@@ -205,6 +211,14 @@ class Level:
     height: int
     seed: int
     voxels: np.ndarray           # (3, H, W) uint8 codes (index into CODES)
+    rng_after: tuple[int, int] | None = None   # the generator (state, inc) after the level rules
+
+    def generator(self) -> rng.PCG32:
+        """The seed's generator where the level rules left it (a fresh one for
+        a level built without them)."""
+        if self.rng_after is None:
+            return rng.PCG32(self.seed)
+        return rng.PCG32.from_state(*self.rng_after)
 
     @property
     def solid(self) -> np.ndarray:
@@ -246,66 +260,89 @@ class Level:
         return "\n".join(reversed(rows))
 
 
-def build_grid(width: int, height: int, rules: Sequence, seed: int) -> np.ndarray:
+def build_grid(width: int, height: int, rules: Sequence, seed: int | rng.PCG32) -> np.ndarray:
+    """The grid the rules build, drawing from `seed`'s generator (or from the
+    generator given, which goes on from where the rules leave it)."""
+    gen = seed if isinstance(seed, rng.PCG32) else rng.PCG32(seed)
     grid = empty_grid(width, height)
-    run_rules(grid, rules, rng.Draws(seed, rng.LEVEL))
+    run_rules(grid, rules, gen)
     return grid
 
 
 def build_level(spec, seed: int) -> Level:
     """The level of `spec` (a GameSpec) for `seed`."""
     w, h = int(spec.width), int(spec.height)
-    grid = build_grid(w, h, spec.level, seed)
+    gen = rng.PCG32(seed)
+    grid = build_grid(w, h, spec.level, gen)
     grid.setflags(write=False)
-    return Level(width=w, height=h, seed=seed, voxels=grid)
+    return Level(width=w, height=h, seed=seed, voxels=grid, rng_after=gen.get_state())
 
 
 # --- placement (the original's State.RandomPosition) ---------------------------------
 
-def random_tile(solid: np.ndarray, occupied: Iterable[int], draws) -> int | None:
+def tile_index(x: float, y: float, width: int, height: int) -> int:
+    """The flat tile (j + i * W) under (x, y), as the original's TileFromPoint
+    finds it for RandomPosition: in float32, clamped to the grid."""
+    f32 = rng.f32
+    j = math.floor(f32(f32(x) + f32(0.5 * width)))
+    i = math.floor(f32(f32(y) + f32(0.5 * height)))
+    j = min(max(j, 0), width - 1)
+    i = min(max(i, 0), height - 1)
+    return j + i * width
+
+
+def random_tile(solid: np.ndarray, occupied: Iterable[int], gen: rng.PCG32) -> int | None:
     """A random free tile (flat index j + i * W) that holds no object centre:
     `occupied` are the flat tiles under the objects' centres. As the original:
-    none if every tile is taken; a uniform pick from the free list when more
-    than 3/4 are taken; otherwise 20 random tries, then reservoir sampling.
-    `draws` has `unit()` and `below(n)` (rng.Draws)."""
+    none if every tile is counted taken (a solid tile under a centre counts
+    twice); a `pick` from the free list when more than 3/4 are; otherwise 20
+    tries of Next(W * H), then reservoir sampling with Next(count)."""
     n = solid.size
     taken = solid.reshape(-1).copy()
     seen = set()
     for f in occupied:
         if 0 <= f < n:
             seen.add(int(f))
-    n_taken = len(seen) + int(taken.sum())       # the original counts a solid tile with a centre twice
+    n_taken = len(seen) + int(taken.sum())
     taken[list(seen)] = True
     if n_taken >= n:
         return None
     if n_taken > 0.75 * n:
         cand = np.flatnonzero(~taken)
         if len(cand) == 0:
-            return None
-        return int(cand[int(len(cand) * draws.unit())])
+            return None                 # the original would index an empty list
+        return int(cand[gen.pick(len(cand))])
     for _ in range(20):
-        r = draws.below(n)
+        r = gen.next_int(n)
         if not taken[r]:
             return int(r)
     result, count = None, 0
     for i in np.flatnonzero(~taken):
         count += 1
-        if draws.below(count) == 0:
+        if gen.next_int(count) == 0:
             result = int(i)
     return result
 
 
-def random_position(level: Level, occupied: Iterable[int], size: tuple[float, float], draws):
-    """A point for a new object of footprint `size` (sx, sy): a random tile
-    (random_tile), then a uniform point inside it keeping the footprint inside
-    the tile (the tile centre along an axis where the object is over 1 wide).
-    None when no tile is free."""
-    f = random_tile(level.voxels[SOLID] != 0, occupied, draws)
+def point_in_tile(f: int, width: int, height: int, size: tuple[float, float], gen: rng.PCG32):
+    """RandomPosition's point inside tile f for a footprint `size` (sx, sy):
+    uniform keeping the footprint inside the tile, x drawn before y; the
+    tile's centre along an axis where the object is over 1 wide. float32, as
+    the original."""
+    f32 = rng.f32
+    i, j = divmod(f, width)
+    cx = f32(f32(j + 0.5) - f32(0.5 * width))
+    cy = f32(f32(i + 0.5) - f32(0.5 * height))
+    sx, sy = f32(size[0]), f32(size[1])
+    x = cx if sx > 1 else gen.uniform(f32(f32(cx - 0.5) + f32(0.5 * sx)), f32(f32(cx + 0.5) - f32(0.5 * sx)))
+    y = cy if sy > 1 else gen.uniform(f32(f32(cy - 0.5) + f32(0.5 * sy)), f32(f32(cy + 0.5) - f32(0.5 * sy)))
+    return x, y
+
+
+def random_position(level: Level, occupied: Iterable[int], size: tuple[float, float], gen: rng.PCG32):
+    """A point for a new object of footprint `size` (sx, sy): `random_tile`,
+    then `point_in_tile`. None when no tile is free."""
+    f = random_tile(level.voxels[SOLID] != 0, occupied, gen)
     if f is None:
         return None
-    i, j = divmod(f, level.width)
-    cx, cy = level.center(i, j)
-    sx, sy = size
-    x = cx if sx > 1 else draws.uniform(cx - 0.5 + 0.5 * sx, cx + 0.5 - 0.5 * sx)
-    y = cy if sy > 1 else draws.uniform(cy - 0.5 + 0.5 * sy, cy + 0.5 - 0.5 * sy)
-    return x, y
+    return point_in_tile(f, level.width, level.height, size, gen)

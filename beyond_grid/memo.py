@@ -1,7 +1,8 @@
 """The behavioural memo: a tree of recorded trajectories per seed.
 
 Same effects in the same states give the same trajectory (the engine is
-deterministic and its randomness counter-based), so a candidate policy
+deterministic, and its generator is part of the state: the same
+trajectory draws the same numbers), so a candidate policy
 that, at every recorded policy call, has the same *effect* as the recorded
 one (the heading after the turn, forward/back/stand, `use` where the
 template has an onUse) gets the recorded score without a frame simulated.

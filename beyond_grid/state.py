@@ -1,8 +1,9 @@
 """The dynamic state of one episode: numpy arrays over 128 object slots.
 
 Everything that changes during an episode lives here, so `copy()` gives a
-state that goes on exactly as the original would (randomness is counter-based,
-a pure function of the seed and of counters kept here; see beyond_grid.rng).
+state that goes on exactly as the original would: that includes the
+episode's random number generator (`rng`, the original's PCG32 `State.lcg`;
+see beyond_grid.rng), which a copy copies.
 The static parts (the game's templates and compiled programs, the level's
 pybullet world) are shared, not copied.
 
@@ -17,14 +18,16 @@ flying item, units per frame), hp, stun (frames left), holder, equipped
 (object ids, -1 none); contact (128 x 128, symmetric: the pair was in contact
 at the last check); storage (per object, a list of its sensor and let values,
 Python values); surface ((H, W) tile codes); frame, score, n; pending (the
-frame's queued destroys), draws (the frame's draw count per object, -1 for
-programs without one), spawns (objects placed this frame). A running episode
+frame's queued destroys); rng (the generator, after the level rules and the
+setup lines for an initial state). A running episode
 writes positions and headings back at the end of every frame, so between
 frames the arrays are complete.
 """
 from __future__ import annotations
 
 import numpy as np
+
+from beyond_grid.rng import PCG32
 
 CAPACITY = 128           # the original's object array
 _FLOATS = ("x", "y", "z", "hx", "hy", "vx", "vy", "vz", "hp")
@@ -34,7 +37,7 @@ _INTS = ("tpl", "stun", "holder", "equipped")
 class State:
     __slots__ = ("seed", "frame", "score", "n", "alive", "tpl", "x", "y", "z", "hx", "hy",
                  "vx", "vy", "vz", "hp", "stun", "holder", "equipped", "contact", "storage",
-                 "surface", "pending", "draws", "spawns", "world", "level", "_f", "_i")
+                 "surface", "pending", "rng", "world", "level", "_f", "_i")
     # the per-field views into `_f` / `_i`, set by `_views()` (declared for the type checker)
     x: np.ndarray
     y: np.ndarray
@@ -50,7 +53,8 @@ class State:
     holder: np.ndarray
     equipped: np.ndarray
 
-    def __init__(self, seed: int, surface: np.ndarray, world=None, level=None, capacity: int = CAPACITY):
+    def __init__(self, seed: int, surface: np.ndarray, world=None, level=None, capacity: int = CAPACITY,
+                 rng: PCG32 | None = None):
         c = capacity
         self.seed = int(seed)
         self.frame = 0
@@ -70,8 +74,7 @@ class State:
         self.storage: list = [None] * c                   # per object: its sensor and let slots
         self.surface = np.array(surface, dtype="<U1")     # (H, W) surface tile codes
         self.pending: list[int] = []                      # destroys queued this frame
-        self.draws: dict[int, int] = {}                   # draws made this frame, per object
-        self.spawns = 0                                   # objects placed this frame
+        self.rng = PCG32(self.seed) if rng is None else rng   # the episode's generator
         self.world = world                                # static: shared by copies
         self.level = level
 
@@ -109,8 +112,7 @@ class State:
         st = self.storage
         s.storage = [None if v is None else list(v) for v in st[:n]] + [None] * (len(st) - n)
         s.pending = list(self.pending)
-        s.draws = dict(self.draws)
-        s.spawns = self.spawns
+        s.rng = self.rng.copy()
         s.world = self.world
         s.level = self.level
         return s
@@ -124,11 +126,11 @@ class State:
 
     def same_as(self, other: "State") -> bool:
         """Whether two states are identical (arrays, storage, counters)."""
-        if (self.frame, self.score, self.n, self.pending, self.spawns) != \
-                (other.frame, other.score, other.n, other.pending, other.spawns):
+        if (self.frame, self.score, self.n, self.pending, self.rng) != \
+                (other.frame, other.score, other.n, other.pending, other.rng):
             return False
         for name in ("alive", "tpl", "x", "y", "z", "hx", "hy", "vx", "vy", "vz", "hp", "stun",
                      "holder", "equipped", "contact", "surface"):
             if not np.array_equal(getattr(self, name), getattr(other, name)):
                 return False
-        return self.storage == other.storage and self.draws == other.draws
+        return self.storage == other.storage

@@ -16,8 +16,8 @@ Conventions:
   32 for `raydist`, 96 for `gap`, 128 for both, ...), and the result is then
   an array of the same length;
 * a tile code is a one-character string ("E", "G", "A", ...);
-* randomness is the engine's (counter-based: a pure function of the seed, the
-  object, the frame and the draw), never Python's `random`.
+* randomness is the engine's (the original's PCG32, one generator per
+  episode drawn in the original's order), never Python's `random`.
 
 The semantics of every construct live in `dsl.compiler` and docs/dsl.md;
 this protocol holds only geometry, state access, effects and randomness, so
@@ -120,7 +120,7 @@ class Runtime(Protocol):
         """o lets go of what it holds."""
     def damage(self, o: int, amount: float, source: int) -> None: ...
 
-    # --- randomness (counter-based; keyed by the object `me` and the frame) --
+    # --- randomness (the world's generator, in call order; `me` is the caller) --
     def uniform(self, me: int, lo: float, hi: float) -> float: ...
     def coin(self, me: int) -> bool: ...
     def random_direction(self, me: int) -> tuple[float, float]:

@@ -1,5 +1,5 @@
 """A copied state goes on exactly as the original; runs are deterministic
-(in this process and a fresh one); the engine's fast draws are rng.unit."""
+(in this process and a fresh one); every draw is the state's generator's."""
 from __future__ import annotations
 
 import hashlib
@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from beyond_grid import rng
 from beyond_grid.engine import Game
 from dsl.types import Type
 from tests.test_engine_helpers import Lv, game_spec, let, sensor, tpl, wander
@@ -171,16 +170,18 @@ def test_determinism_in_a_fresh_process():
     assert here in out.stdout.splitlines()
 
 
-def test_fast_draws_are_rng_unit():
+def test_draws_come_from_the_states_generator():
+    # every draw, whoever makes it, is the next number of the one generator the state carries
     g = Game(busy_spec(), level=busy_level())
     ep = g.episode(9)
     sim = ep.sim
     ep.run(stop=3)
+    mirror = sim.state.rng.copy()
     for me in (-1, 0, 5):
-        for _k in range(1, 4):
-            u = sim._unit(me)
-            assert u == rng.unit(9, rng.FRAME, me + 1, 3, sim.state.draws[me])
-    assert sim.state.draws[5] == 3
+        assert sim.uniform(me, 0.0, 1.0) == mirror.uniform(0.0, 1.0)
+        assert sim.coin(me) == mirror.next_bool()
+        assert sim.random_direction(me) == mirror.direction()
+    assert sim.state.rng == mirror
 
 
 def test_episode_trace():

@@ -55,27 +55,27 @@ def test_rule_shapes_and_codes_are_checked():
 
 def test_apply_rewrites_one_random_match_or_reports_none():
     g = grid_of(["AAA", "AWA", "AAA"])
-    d = rng.Draws(1, rng.LEVEL)
+    d = rng.PCG32(1)
     assert not apply_rule(g, "WW", "AA", d)              # no two walls in a row
     assert apply_rule(g, "W", "S", d)
     assert solid_text(g) == ["AAA", "ASA", "AAA"]
     picks = set()
     for seed in range(40):                               # every match can be drawn
         g = grid_of(["AAA", "AAA"])
-        apply_rule(g, "A", "W", rng.Draws(seed, rng.LEVEL))
+        apply_rule(g, "A", "W", rng.PCG32(seed))
         picks.add(tuple(np.argwhere(g[SOLID] == BYTE["W"])[0]))
     assert len(picks) == 6
 
 
 def test_apply_uses_the_rotations_too():
     g = grid_of(["A", "A", "A", "A"])                    # only a vertical run fits
-    assert apply_rule(g, "AAAA", "WWWW", rng.Draws(0, rng.LEVEL))
+    assert apply_rule(g, "AAAA", "WWWW", rng.PCG32(0))
     assert solid_text(g) == ["W", "W", "W", "W"]
 
 
 def test_patterns_match_the_layer_that_holds_their_codes():
     g = empty_grid(4, 4)                                 # surface all G, solid all A, buried all E
-    d = rng.Draws(2, rng.LEVEL)
+    d = rng.PCG32(2)
     assert apply_rule(g, "GG/GG", "EG/GE", d)            # grass: the surface
     assert (g[SOLID] == BYTE["A"]).all() and (g[SURFACE] == BYTE["E"]).sum() == 2
     assert apply_rule(g, "AA", "WW", d)                  # air: the solid layer
@@ -88,7 +88,7 @@ def test_markov_restarts_from_its_first_rule():
     # wall breaks (EWA), then the flood goes on into the second room
     g = grid_of(["EAAWAA",
                  "AAAWAA"])
-    run_rules(g, [LevelRule("markov", (("EA", "EE"), ("EWA", "EEE")))], rng.Draws(5, rng.LEVEL))
+    run_rules(g, [LevelRule("markov", (("EA", "EE"), ("EWA", "EEE")))], rng.PCG32(5))
     rows = solid_text(g)
     assert "".join(rows).count("A") == 0
     assert "".join(rows).count("W") == 1                  # exactly one wall broken
@@ -97,9 +97,9 @@ def test_markov_restarts_from_its_first_rule():
 def test_for_repeats_and_par_rewrites_every_cell():
     g = empty_grid(8, 8)
     run_rules(g, [LevelRule("for", count=3, body=(LevelRule("apply", (("A", "W"),)),))],
-              rng.Draws(0, rng.LEVEL))
+              rng.PCG32(0))
     assert (g[SOLID] == BYTE["W"]).sum() == 3
-    run_rules(g, [LevelRule("par", (("W", "S"),)), LevelRule("par", (("G", "E"),))], rng.Draws(0, rng.LEVEL))
+    run_rules(g, [LevelRule("par", (("W", "S"),)), LevelRule("par", (("G", "E"),))], rng.PCG32(0))
     assert (g[SOLID] == BYTE["S"]).sum() == 3 and (g[SURFACE] == BYTE["E"]).all()
 
 
@@ -113,7 +113,7 @@ def test_unreached_pockets_become_solid():
              LevelRule("par", (("A", "S"),)), LevelRule("par", (("E", "A"),))]
     # the seed 2x2 of earth must land in the big room: pin it there
     g[SOLID, 0:2, 0:2] = BYTE["E"]
-    run_rules(g, rules[1:], rng.Draws(0, rng.LEVEL))
+    run_rules(g, rules[1:], rng.PCG32(0))
     assert solid_text(g) == ["AAAAWWS"] * 3
 
 
@@ -198,20 +198,20 @@ def test_random_tile_avoids_solid_and_occupied_tiles():
     g = grid_of(["WWWW", "WAAW", "WWWW"])
     solid = g[SOLID] != 0
     for seed in range(30):
-        f = random_tile(solid, [5], rng.Draws(seed, rng.SETUP))
+        f = random_tile(solid, [5], rng.PCG32(seed))
         assert f == 6                                   # the one free, empty tile
-    assert random_tile(solid, [5, 6], rng.Draws(0, rng.SETUP)) is None
+    assert random_tile(solid, [5, 6], rng.PCG32(0)) is None
     open_ = np.zeros((4, 4), dtype=bool)
-    seen = {random_tile(open_, [0], rng.Draws(s, rng.SETUP)) for s in range(200)}
+    seen = {random_tile(open_, [0], rng.PCG32(s)) for s in range(200)}
     assert seen == set(range(1, 16))
 
 
 def test_random_position_stays_inside_the_tile():
     lv = Level(width=6, height=6, seed=0, voxels=empty_grid(6, 6))
     for seed in range(30):
-        x, y = random_position(lv, [], (0.4, 0.4), rng.Draws(seed, rng.SETUP))
+        x, y = random_position(lv, [], (0.4, 0.4), rng.PCG32(seed))
         i, j = lv.tile_of(x, y)
         cx, cy = lv.center(i, j)
         assert abs(x - cx) <= 0.3 + 1e-9 and abs(y - cy) <= 0.3 + 1e-9
-    x, y = random_position(lv, [], (4.0, 0.4), rng.Draws(1, rng.SETUP))   # wider than a tile: centred
+    x, y = random_position(lv, [], (4.0, 0.4), rng.PCG32(1))   # wider than a tile: centred
     assert x == lv.center(*lv.tile_of(x, y))[0]
