@@ -106,8 +106,10 @@ def test_phases_records_and_the_best(spec, first):
     assert bests[-1]["best_program"] == res.best.program and bests[-1]["via"] == res.best.source
 
 
-def test_a_sketch_finds_what_the_plain_search_did_not(spec, first):
-    res, _ = first
+def test_a_sketch_finds_what_the_plain_search_did_not(spec):
+    # without the reference policy (it scores 18 on these two seeds, beyond this budget), from the
+    # plain search's best, (go (- (to cheese) (from button))) (5): (if (== none cheese) ...) scores 9
+    res, _ = run(spec, reference=False, hole_sizes=(4,), max_sketches=12, sketch_candidates=100)
     plain = [d for d in res.discoveries if d.index < res.plain_tested]
     assert res.best.index >= res.plain_tested and res.best.score > max(d.score for d in plain)
 
