@@ -79,7 +79,11 @@ NEAR_EXIT = 0.1           # the original's rule: a cell exited within 0.1 is ign
 AXIS_EPS = 1e-4           # Graphics.SweepCircle: a direction component below this is 0
 LEVEL_DZ = 10.0           # height between two meshes (a level's radius each) in the shared client
 MAXT = 1e6                # Graphics.MAXT
+EDGE_EPS = 1e-9           # the exact ray rule: an edge counts within 1e-9 past its ends (no gap at a concave corner)
+BULLET_EDGE_TOL = 1e-4    # Bullet's triangle test accepts points up to 1e-4 * the wall's length past its ends
+MARK = 2.0                # a vertex's marker: a square of half size MARK * its band, walls MARK times that long
 _FRACTION = itemgetter(2)  # a rayTestBatch hit's fraction
+_BODY = itemgetter(0)      # and the body it hit
 _INF = math.inf
 
 _LIBC = None
@@ -155,34 +159,27 @@ def shared_client() -> tuple[int, int]:
     return _SHARED["client"], _SHARED["generation"]
 
 
-def _mesh_height(solid: np.ndarray, r: float) -> float:
-    """The height of the walls of `solid`'s tiles grown by r in the shared
-    client, built on first use. Identical grids share their walls (levels are
-    pure functions of the spec and the seed, so a search that builds a Game
-    per worker or per batch keeps one mesh per distinct level); walls are
-    never removed (pybullet keeps a removed body's mesh, about 180 KB)."""
+def _mesh_geo(solid: np.ndarray, r: float) -> "_Geo":
+    """The walls of `solid`'s tiles grown by r in the shared client (and their
+    vertices' markers, at the same height), built on first use. Identical
+    grids share their walls (levels are pure functions of the spec and the
+    seed, so a search that builds a Game per worker or per batch keeps one
+    mesh per distinct level); walls are never removed (pybullet keeps a
+    removed body's mesh, about 180 KB)."""
     c, _ = shared_client()
     key = (solid.shape, solid.tobytes(), r)
     meshes = _SHARED["meshes"]
-    z = meshes.get(key)
-    if z is None:
+    geo = meshes.get(key)
+    if geo is None:
         z = len(meshes) * LEVEL_DZ
         H, W = solid.shape
         ox, oy = W / 2.0, H / 2.0
-        verts: list[list[float]] = []
-        idx: list[int] = []
-        for (u0, v0, u1, v1) in union_edges(solid, r):
-            x0, y0, x1, y1 = u0 - ox, v0 - oy, u1 - ox, v1 - oy
-            b = len(verts)
-            verts.extend([[x0, y0, z - 1.0], [x1, y1, z - 1.0], [x1, y1, z + 1.0], [x0, y0, z + 1.0]])
-            idx.extend([b, b + 1, b + 2, b, b + 2, b + 3])
-        if verts:
-            pb = pybullet()
-            shape = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, indices=idx,
-                                            flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-            pb.createMultiBody(0, shape, physicsClientId=c)
-        meshes[key] = z
-    return z
+        _wall_body([(u0 - ox, v0 - oy, u1 - ox, v1 - oy) for (u0, v0, u1, v1) in union_edges(solid, r)], z, c)
+        table = edge_table(solid, r)
+        vx, vy, band = union_vertices(table)
+        marker = _wall_body(_marker_quads(vx, vy, band), z, c)
+        geo = meshes[key] = _Geo(z, marker, table, vx, vy, band)
+    return geo
 
 
 # --- the union of inflated tiles ----------------------------------------------------
@@ -235,6 +232,125 @@ def union_edges(solid: np.ndarray, r: float) -> list[tuple[float, float, float, 
     return edges
 
 
+# --- the exact ray rule (shared with beyond_grid.native) ------------------------------
+
+EDGE_KIND, EDGE_C, EDGE_LO, EDGE_HI, EDGE_D, EDGE_LO_E, EDGE_HI_E = range(7)
+
+
+def edge_table(solid: np.ndarray, r: float) -> np.ndarray:
+    """The union's edges as rows (kind, c, lo, hi, d, lo - EDGE_EPS, hi + EDGE_EPS)
+    in world coordinates: kind 0 a vertical edge x = c, y in [lo, hi]; kind 1 a
+    horizontal one y = c, x in [lo, hi]; d = hi - lo, as Bullet forms it from
+    the mesh's vertices (the walls' vertices are exactly these floats)."""
+    H, W = np.asarray(solid).shape
+    ox, oy = W / 2.0, H / 2.0
+    rows = []
+    for (u0, v0, u1, v1) in union_edges(solid, r):
+        x0, y0, x1, y1 = u0 - ox, v0 - oy, u1 - ox, v1 - oy
+        if x0 == x1:
+            rows.append((0.0, x0, y0, y1, y1 - y0, y0 - EDGE_EPS, y1 + EDGE_EPS))
+        else:
+            rows.append((1.0, y0, x0, x1, x1 - x0, x0 - EDGE_EPS, x1 + EDGE_EPS))
+    return np.array(rows, dtype=float).reshape(-1, 7)
+
+
+def exact_fractions(table: np.ndarray, fx, fy, tx, ty) -> np.ndarray:
+    """The exact ray rule, for rays (fx, fy) -> (tx, ty) (arrays): the least
+    fraction over the edges the segment crosses strictly (Bullet's sign test)
+    at a point within [lo - 1e-9, hi + 1e-9] along the edge, each edge's
+    fraction by Bullet's own double-precision plane formula (so the value is
+    pybullet's bit for bit); 1.0 where none is crossed. The same operations,
+    one edge at a time, are `beyond_grid.native.geometry.edge_fraction`."""
+    fx = np.asarray(fx, dtype=float)[:, None]
+    fy = np.asarray(fy, dtype=float)[:, None]
+    tx = np.asarray(tx, dtype=float)[:, None]
+    ty = np.asarray(ty, dtype=float)[:, None]
+    if len(table) == 0 or len(fx) == 0:
+        return np.ones(len(fx))
+    vert = table[:, EDGE_KIND] == 0.0
+    c = table[:, EDGE_C]
+    d = table[:, EDGE_D]
+    pf = np.where(vert, fx, fy)             # across the edge
+    pt = np.where(vert, tx, ty)
+    af = np.where(vert, fy, fx)             # along it
+    at = np.where(vert, ty, tx)
+    dc = d * c
+    A = d * pf - dc                         # Bullet: n.from - n.v0, n = 2 d (+-1, 0, 0): the 2s cancel exactly
+    B = d * pt - dc
+    with np.errstate(all="ignore"):
+        f = A / (A - B)
+        p = (1.0 - f) * af + f * at         # btVector3::setInterpolate3
+        ok = ((A + A) * (B + B) < 0.0) & (f < 1.0) & (p >= table[:, EDGE_LO_E]) & (p <= table[:, EDGE_HI_E])
+    return np.where(ok, f, 1.0).min(axis=1)
+
+
+def union_vertices(table: np.ndarray):
+    """The union's vertices (x, y) and each one's band: the farthest past it
+    that Bullet's tolerance can accept a point of an edge ending there
+    (1e-4 of the edge's length), with margin."""
+    band: dict[tuple[float, float], float] = {}
+    for kind, c, lo, hi, d, _, _ in table.tolist():
+        b = BULLET_EDGE_TOL * d * 1.01 + 1e-7
+        for end in (lo, hi):
+            key = (c, end) if kind == 0.0 else (end, c)
+            band[key] = max(band.get(key, 0.0), b)
+    vx = np.array([k[0] for k in band], dtype=float)
+    vy = np.array([k[1] for k in band], dtype=float)
+    return vx, vy, np.array(list(band.values()), dtype=float)
+
+
+def _marker_quads(vx, vy, band):
+    """Around each vertex a square of half size m = MARK * band, its four
+    walls running m past the square's corners (a '#'): a ray that comes
+    within band of the vertex crosses one of them at least m from its ends,
+    far outside any tolerance or culling of Bullet's."""
+    out = []
+    for x, y, b in zip(vx.tolist(), vy.tolist(), band.tolist()):
+        m = MARK * b
+        e = 2.0 * m
+        out += [(x - m, y - e, x - m, y + e), (x + m, y - e, x + m, y + e),
+                (x - e, y - m, x + e, y - m), (x - e, y + m, x + e, y + m)]
+    return out
+
+
+def _wall_body(segments, z: float, c: int) -> int:
+    """A static body of vertical walls (x0, y0) -> (x1, y1), z - 1 to z + 1; -1 if none."""
+    verts: list[list[float]] = []
+    idx: list[int] = []
+    for (x0, y0, x1, y1) in segments:
+        b = len(verts)
+        verts.extend([[x0, y0, z - 1.0], [x1, y1, z - 1.0], [x1, y1, z + 1.0], [x0, y0, z + 1.0]])
+        idx.extend([b, b + 1, b + 2, b, b + 2, b + 3])
+    if not verts:
+        return -1
+    pb = pybullet()
+    shape = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, indices=idx,
+                                    flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+    return pb.createMultiBody(0, shape, physicsClientId=c)
+
+
+class _Geo:
+    """One (level, radius)'s walls in the shared client, and its exact-rule data."""
+    __slots__ = ("z", "marker", "table", "vx", "vy", "vr", "reach")
+
+    def __init__(self, z, marker, table, vx, vy, band):
+        self.z = z
+        self.marker = marker                 # the markers' body id
+        self.table = table
+        self.vx, self.vy = vx, vy
+        self.vr = 2.5 * MARK * band          # an origin this near (Chebyshev) a vertex: the exact rule
+        self.reach = float(self.vr.max()) if len(band) else 0.0
+
+    def near_vertex(self, x: float, y: float) -> bool:
+        """Whether (x, y) lies within a marker's reach of a vertex (inside or on
+        its marker, where the marker's walls need not be crossed)."""
+        if not self.reach:
+            return False
+        vx = self.vx
+        q = np.maximum(np.abs(vx - x), np.abs(self.vy - y)) <= self.vr
+        return bool(q.any())
+
+
 def _ring_distance(solid: np.ndarray) -> np.ndarray:
     """For every tile, the Chebyshev distance in tiles to the nearest solid tile,
     minus 1 (0 for a tile touching a solid one, -1 for a solid tile; a large
@@ -274,7 +390,7 @@ class World:
         self._ring = [list(map(int, row)) for row in _ring_distance(self.solid)]
         self._client: int | None = None
         self._gen: int | None = None
-        self._z: dict[float, float] = {}
+        self._geo: dict[float, _Geo] = {}
         self._from1 = np.zeros((1, 3))
         self._to1 = np.zeros((1, 3))
         self._bufs: dict = {}
@@ -282,34 +398,34 @@ class World:
         self.rays = 0                   # rays cast so far (statistics)
 
     # --- pybullet ---------------------------------------------------------------
-    def _ensure_body(self, r: float) -> float:
-        """The height of radius r's walls (in the shared client), built on first use."""
+    def _ensure_body(self, r: float) -> "_Geo":
+        """Radius r's walls (in the shared client), built on first use."""
         gen = self._gen
         if gen is not None and gen == _GENERATION[0] and gen == _SHARED["generation"]:
-            z = self._z.get(r)
-            if z is not None:
-                return z
+            geo = self._geo.get(r)
+            if geo is not None:
+                return geo
         c, gen = shared_client()
         if self._gen != gen:
             self._client = c
             self._gen = gen
-            self._z = {}
-        z = self._z.get(r)
-        if z is None:
-            z = self._z[r] = _mesh_height(self.solid, r)
-        return z
+            self._geo = {}
+        geo = self._geo.get(r)
+        if geo is None:
+            geo = self._geo[r] = _mesh_geo(self.solid, r)
+        return geo
 
     def close(self) -> None:
         """Forget the client (the walls stay in it, shared with identical levels)."""
         self._client = None
         self._gen = None
-        self._z = {}
+        self._geo = {}
 
     def __getstate__(self):
         d = dict(self.__dict__)
         d["_client"] = None
         d["_gen"] = None
-        d["_z"] = {}
+        d["_geo"] = {}
         return d
 
     # --- cheap analytic tests --------------------------------------------------------
@@ -382,18 +498,39 @@ class World:
             buf = self._bufs[key] = (a, b, a[:, 0], a[:, 1], b[:, 0], b[:, 1])
         return buf
 
-    def _fractions(self, a, b, n):
-        """Hit fractions (1.0 where nothing is hit) of the n rays a -> b."""
+    def _fractions(self, geo: "_Geo", a, b, n):
+        """The exact rule's fractions (1.0 where nothing is hit) of the n rays
+        a -> b, none starting near a vertex: pybullet's, except where its first
+        hit is a vertex's marker (the ray passes near a wall's end before any
+        wall: there pybullet's tolerance and its tree disagree, so the rule is
+        computed here)."""
         self.rays += n
-        return np.fromiter(map(_FRACTION, _pb.rayTestBatch(a, b, physicsClientId=self._client)),
-                           float, n)
+        res = _pb.rayTestBatch(a, b, physicsClientId=self._client)
+        frac = np.fromiter(map(_FRACTION, res), float, n)
+        if geo.marker >= 0:
+            band = np.fromiter(map(_BODY, res), np.int64, n) == geo.marker
+            if band.any():
+                frac[band] = exact_fractions(geo.table, a[band, 0], a[band, 1], b[band, 0], b[band, 1])
+        return frac
 
-    def _cast(self, x, y, fx, fy, tx, ty, z):
-        """Hit fractions (1.0 where nothing is hit) of rays from (fx, fy) to
-        (tx, ty) at height z; fx None: every ray starts at (x, y)."""
+    def _cast(self, geo, x, y, fx, fy, tx, ty):
+        """Fractions (1.0 where nothing is hit) of rays from (fx, fy) to
+        (tx, ty) at radius geo's height; fx None: every ray starts at (x, y),
+        which is not near a vertex (the caller checks)."""
         n = len(tx)
+        if fx is not None:
+            fx = np.asarray(fx, dtype=float)
+            fy = np.asarray(fy, dtype=float)
+            near = [k for k in range(n) if geo.near_vertex(float(fx[k]), float(fy[k]))]
+            if near:
+                out = np.empty(n)
+                out[near] = exact_fractions(geo.table, fx[near], fy[near], tx[near], ty[near])
+                rest = np.setdiff1d(np.arange(n), near)
+                if len(rest):
+                    out[rest] = self._cast(geo, x, y, fx[rest], fy[rest], tx[rest], ty[rest])
+                return out
         if n <= MAX_RAYS:
-            a, b, ax, ay, bx, by = self._buffers(n, z)
+            a, b, ax, ay, bx, by = self._buffers(n, geo.z)
             if fx is None:
                 ax.fill(x)
                 ay.fill(y)
@@ -402,29 +539,35 @@ class World:
                 ay[:] = fy
             bx[:] = tx
             by[:] = ty
-            return self._fractions(a, b, n)
+            return self._fractions(geo, a, b, n)
         out = []
         for s in range(0, n, MAX_RAYS):
             e = min(n, s + MAX_RAYS)
-            out.append(self._cast(x, y, None if fx is None else fx[s:e], None if fy is None else fy[s:e],
-                                  tx[s:e], ty[s:e], z))
+            out.append(self._cast(geo, x, y, None if fx is None else fx[s:e], None if fy is None else fy[s:e],
+                                  tx[s:e], ty[s:e]))
         return np.concatenate(out)
 
-    def _cast1(self, fx, fy, tx, ty, z):
-        """One ray: (fraction, nx, ny), fraction None when nothing is hit."""
+    def _cast1(self, geo, fx, fy, tx, ty):
+        """One ray: the exact rule's fraction, None when nothing is hit."""
+        self.rays += 1
+        if geo.near_vertex(fx, fy):
+            f = float(exact_fractions(geo.table, [fx], [fy], [tx], [ty])[0])
+            return None if f >= 1.0 else f
         a = self._from1
         b = self._to1
         a[0, 0] = fx
         a[0, 1] = fy
-        a[0, 2] = z
+        a[0, 2] = geo.z
         b[0, 0] = tx
         b[0, 1] = ty
-        b[0, 2] = z
+        b[0, 2] = geo.z
         h = _pb.rayTestBatch(a, b, physicsClientId=self._client)[0]
-        self.rays += 1
         if h[0] < 0:
-            return None, 0.0, 0.0
-        return h[2], h[4][0], h[4][1]
+            return None
+        if h[0] == geo.marker:
+            f = float(exact_fractions(geo.table, [fx], [fy], [tx], [ty])[0])
+            return None if f >= 1.0 else f
+        return h[2]
 
     def _near_pass(self, px, py, ux, uy, r, cells):
         """The original's per-cell answer over `cells` (scalar), or None."""
@@ -471,10 +614,10 @@ class World:
         notes); MAXT if no tile does within `limit`."""
         if not self.any_solid or not (limit > 0.0):
             return MAXT
-        z = self._ensure_body(r)
+        geo = self._ensure_body(r)
         inside = self.inside(x, y, r)
         if not inside:
-            f, _, _ = self._cast1(x, y, x + ux * limit, y + uy * limit, z)
+            f = self._cast1(geo, x, y, x + ux * limit, y + uy * limit)
             if f is None:
                 return MAXT
             d = f * limit
@@ -489,7 +632,7 @@ class World:
         sx = x + ux * NEAR_EXIT
         sy = y + uy * NEAR_EXIT
         rest = limit - NEAR_EXIT
-        f, _, _ = self._cast1(sx, sy, x + ux * limit, y + uy * limit, z)
+        f = self._cast1(geo, sx, sy, x + ux * limit, y + uy * limit)
         if f is None:
             return MAXT if best is None else best
         d = NEAR_EXIT + f * rest
@@ -505,22 +648,25 @@ class World:
         limit = np.asarray(limit, dtype=float)
         if limit.shape != (n,):
             limit = np.full(n, float(limit))
-        z = self._ensure_body(r)
+        geo = self._ensure_body(r)
         if self.inside(x, y, r):
             out = np.full(n, MAXT)
             todo = np.flatnonzero(limit > 0.0)
         else:
-            if n <= MAX_RAYS:
-                a, b, ax, ay, bx, by = self._buffers(n, z)
+            if geo.near_vertex(x, y):
+                self.rays += n
+                frac = exact_fractions(geo.table, np.full(n, x), np.full(n, y), x + ux * limit, y + uy * limit)
+            elif n <= MAX_RAYS:
+                a, b, ax, ay, bx, by = self._buffers(n, geo.z)
                 ax.fill(x)
                 ay.fill(y)
                 np.multiply(ux, limit, out=bx)
                 bx += x
                 np.multiply(uy, limit, out=by)
                 by += y
-                frac = self._fractions(a, b, n)
+                frac = self._fractions(geo, a, b, n)
             else:
-                frac = self._cast(x, y, None, None, x + ux * limit, y + uy * limit, z)
+                frac = self._cast(geo, x, y, None, None, x + ux * limit, y + uy * limit)
             d = frac * limit
             hit = frac < 1.0
             if d.min() > NEAR_EXIT:             # no ray needs the 0.1 rule
@@ -549,7 +695,7 @@ class World:
             far = np.array(far)
             lim = limit[far]
             fu, fv = ux[far], uy[far]
-            f = self._cast(0.0, 0.0, x + fu * NEAR_EXIT, y + fv * NEAR_EXIT, x + fu * lim, y + fv * lim, z)
+            f = self._cast(geo, 0.0, 0.0, x + fu * NEAR_EXIT, y + fv * NEAR_EXIT, x + fu * lim, y + fv * lim)
             d = np.where(f < 1.0, NEAR_EXIT + f * (lim - NEAR_EXIT), MAXT)
             out[far] = np.minimum(out[far], d)
         return out
