@@ -1,4 +1,5 @@
 """A level's static geometry in pybullet: the solid tiles, for swept discs.
+The reference engine's; `beyond_grid.native.geometry` is the same, compiled.
 
 The original sweeps a disc of radius r against a solid tile by testing its
 centre against the tile's box *inflated by r on every side* (a square with
@@ -29,6 +30,32 @@ approximation is needed (the polygon's vertices are at k - r and k + r for
 integer k, computed in float64). A Minkowski sum with a disc would have
 rounded corners; the original does not use one, and neither does this.
 
+Rays follow one exact rule, which the native engine
+(`beyond_grid.native.geometry`) computes too, bit for bit: a ray (from, to)
+meets the tiles grown by r at the least fraction f over the union's edges it
+crosses strictly (Bullet's sign test) at a point within [lo - 1e-9, hi + 1e-9]
+along the edge, each edge's f by Bullet's own double-precision plane formula
+for that edge's wall (`exact_fractions`; the formula reduces exactly to
+A / (A - B), A = d*from - d*c, B = d*to - d*c). Why this rule: pybullet
+alone is not consistent at the wall ends. Its triangle test accepts points up
+to 1e-4 * the wall's length past a wall's end, and its tree (a quantized BVH)
+culls some of those: a ray passing within ~1e-3 of a union vertex may or may
+not be stopped there, by no rule a second engine can reproduce. Away from the
+ends both agree with the exact rule, bit for bit (the value is Bullet's
+formula; a hit inside an edge's extent is never culled). So the reference
+still asks pybullet (`rayTestBatch`) and takes its fraction, except in that
+band, which it finds with pybullet too: every union vertex has a marker body
+at the walls' height, a square of half size 2 * its band (band: 1.01e-4 * the
+longest edge ending there, + 1e-7), each side running on past the square's
+corners, so a ray that comes within the band of a vertex crosses a marker
+side well inside its extent, before it can reach a wall end's band. A ray
+whose first hit is a marker (or that starts within reach of a vertex, where
+it need not cross a marker side) gets the rule computed here, over every
+edge. Outside the band the results are pybullet's, as before; inside it they
+are the exact corner (the original's square corners to 1e-9), where pybullet
+gave either answer. The 1e-9 closes the seam at concave vertices (a ray
+through one meets one of the two edges despite rounding).
+
 The original's ray rule for tiles (`Graphics.VoxelLayerHit2D` over
 `SweepCircle`): a cell counts at max(t_enter, 0) unless its exit distance is
 <= 0.1, in which case it is ignored (so a disc that starts overlapping a cell,
@@ -39,11 +66,13 @@ one ray). Otherwise the first 0.1 of the ray is decided cell by cell,
 analytically, over the few cells within reach, and the rest by a second ray
 from 0.1 along (outside every cell, since a cell holding that point would have
 counted). The result is the original's per-cell rule (tests compare it with a
-direct implementation on random levels), with this difference:
+direct implementation on random levels), with these differences:
 
 * the original treats a direction component below 1e-4 as zero (the ray runs
   exactly along the axis); rays here keep the true direction (a difference of
-  at most 1e-4 of the distance).
+  at most 1e-4 of the distance);
+* a union edge counts 1e-9 past its ends (above), and the entry distance is
+  Bullet's formula in float64 (the original's is float32).
 
 There is no difference from the original's DDA walk: it tests the (2p + 1)^2
 cells around every cell the centre line visits, p = floor(r) + 1, which holds
@@ -66,6 +95,7 @@ import ctypes
 import math
 import os
 import sys
+from bisect import bisect_left
 from operator import itemgetter
 from typing import Any
 
@@ -331,7 +361,7 @@ def _wall_body(segments, z: float, c: int) -> int:
 
 class _Geo:
     """One (level, radius)'s walls in the shared client, and its exact-rule data."""
-    __slots__ = ("z", "marker", "table", "vx", "vy", "vr", "reach")
+    __slots__ = ("z", "marker", "table", "vx", "vy", "vr", "reach", "xs", "ys")
 
     def __init__(self, z, marker, table, vx, vy, band):
         self.z = z
@@ -340,14 +370,24 @@ class _Geo:
         self.vx, self.vy = vx, vy
         self.vr = 2.5 * MARK * band          # an origin this near (Chebyshev) a vertex: the exact rule
         self.reach = float(self.vr.max()) if len(band) else 0.0
+        self.xs = sorted(set(vx.tolist()))   # the vertices' coordinates, for a quick first test
+        self.ys = sorted(set(vy.tolist()))
 
     def near_vertex(self, x: float, y: float) -> bool:
         """Whether (x, y) lies within a marker's reach of a vertex (inside or on
         its marker, where the marker's walls need not be crossed)."""
-        if not self.reach:
+        reach = self.reach
+        if not reach:
             return False
-        vx = self.vx
-        q = np.maximum(np.abs(vx - x), np.abs(self.vy - y)) <= self.vr
+        xs = self.xs
+        k = bisect_left(xs, x - reach)
+        if k == len(xs) or xs[k] > x + reach:
+            return False
+        ys = self.ys
+        k = bisect_left(ys, y - reach)
+        if k == len(ys) or ys[k] > y + reach:
+            return False
+        q = np.maximum(np.abs(self.vx - x), np.abs(self.vy - y)) <= self.vr
         return bool(q.any())
 
 
