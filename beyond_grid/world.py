@@ -545,7 +545,7 @@ class World:
         wall: there pybullet's tolerance and its tree disagree, so the rule is
         computed here)."""
         self.rays += n
-        res = _pb.rayTestBatch(a, b, physicsClientId=self._client)
+        res = pybullet().rayTestBatch(a, b, physicsClientId=self._client)
         frac = np.fromiter(map(_FRACTION, res), float, n)
         if geo.marker >= 0:
             band = np.fromiter(map(_BODY, res), np.int64, n) == geo.marker

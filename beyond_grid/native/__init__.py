@@ -29,4 +29,4 @@ if _DIR is not None:
     os.environ["NUMBA_CACHE_DIR"] = _DIR
     if "numba" in sys.modules:          # imported before us: point its config at the directory too
         import numba
-        numba.config.CACHE_DIR = _DIR
+        numba.config.CACHE_DIR = _DIR  # type: ignore[attr-defined]

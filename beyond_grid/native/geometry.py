@@ -46,13 +46,13 @@ SEP = 1e-3
 MERGE_EPS = 1e-4
 MAX_STEPS = 8
 CELL_PAD = 1e-6          # an edge is listed in every tile within this of it (>> rounding, >> EDGE_EPS)
+# Every kernel: cache=True, nogil=True; fastmath off (numba's default), no parallel.
 
-_JIT = dict(cache=True, nogil=True)      # fastmath off (numba's default), no parallel
 
 
 # --- numpy's and Python's min / max, as the reference uses them --------------------------------
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _np_min(a, b):
     """np.minimum: NaN if either is; b on a tie (so the sign of a zero is b's)."""
     if a != a:
@@ -62,7 +62,7 @@ def _np_min(a, b):
     return a if a < b else b
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _np_max(a, b):
     if a != a:
         return a
@@ -71,20 +71,20 @@ def _np_max(a, b):
     return a if a > b else b
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _py_min(a, b):
     """Python's min(a, b): a unless b < a."""
     return b if b < a else a
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _py_max(a, b):
     return b if b > a else a
 
 
 # --- rays: the exact rule ------------------------------------------------------------------
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def edge_fraction(edges, e, fx, fy, tx, ty):
     """The exact rule for edge e: its fraction along (fx, fy) -> (tx, ty), 1.0
     when the segment does not cross it within its extent. Bullet's
@@ -118,7 +118,7 @@ def edge_fraction(edges, e, fx, fy, tx, ty):
     return 1.0
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def ray_fraction(rad, ox, oy, fx, fy, tx, ty):
     """`world.exact_fractions` for one ray, by a walk over the padded grid's
     tiles (see the module notes); 1.0 when nothing is hit."""
@@ -196,7 +196,7 @@ def ray_fraction(rad, ox, oy, fx, fy, tx, ty):
 
 # --- World's analytic tests ------------------------------------------------------------------
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def clearance(grid, x, y):
     """World.clearance (0 for a non-finite point, where the reference raises)."""
     solid, ring, ox, oy = grid
@@ -218,7 +218,7 @@ def clearance(grid, x, y):
     return k + m
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def inside(grid, x, y, r, tol):
     """World.inside."""
     solid, ring, ox, oy = grid
@@ -239,7 +239,7 @@ def inside(grid, x, y, r, tol):
     return False
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _cells_near(grid, x, y, reach):
     """World._cells_near: the solid cells' centres within Chebyshev reach, rows then columns."""
     solid, ring, ox, oy = grid
@@ -266,7 +266,7 @@ def _cells_near(grid, x, y, reach):
     return out
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     """movement.ray_box."""
     ax = hx + r
@@ -298,7 +298,7 @@ def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     return t_enter if t_enter > 0.0 else 0.0
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _near_pass(cells, px, py, ux, uy, r):
     """World._near_pass: (found, best) over the cells, in order, strict <."""
     found = False
@@ -311,7 +311,7 @@ def _near_pass(cells, px, py, ux, uy, r):
     return found, best
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _near_pass_many1(cells, px, py, U, V, r):
     """One ray of World._near_pass_many (numpy's semantics): inf when no cell counts."""
     h = 0.5 + r
@@ -342,7 +342,7 @@ def _near_pass_many1(cells, px, py, U, V, r):
     return best
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def sweep(grid, rad, x, y, ux, uy, r, limit):
     """World.sweep."""
     solid, ring, ox, oy = grid
@@ -371,7 +371,7 @@ def sweep(grid, rad, x, y, ux, uy, r, limit):
     return d if (not found or d < best) else best
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def sweep_many(grid, rad, x, y, ux, uy, r, limit):
     """World.sweep_many (limit: one per ray)."""
     solid, ring, ox, oy = grid
@@ -432,7 +432,7 @@ def sweep_many(grid, rad, x, y, ux, uy, r, limit):
 
 # --- moves ---------------------------------------------------------------------------------
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def _normalize(x, y):
     n = math.sqrt(x * x + y * y)
     if n == 0.0:
@@ -440,7 +440,7 @@ def _normalize(x, y):
     return x / n, y / n
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def sweep_circle_aabb(px, py, dx, dy, r, cx, cy, hx, hy):
     """movement.sweep_circle_aabb: (hit, t, nx, ny)."""
     minx = cx - hx - r
@@ -491,7 +491,7 @@ def sweep_circle_aabb(px, py, dx, dy, r, cx, cy, hx, hy):
     return True, t, nx, ny
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def move_hits(grid, x, y, dx, dy, r):
     """World.move_hits: an (k, 3) array of (t, nx, ny), rows up then columns right."""
     solid, ring, ox, oy = grid
@@ -524,7 +524,7 @@ def move_hits(grid, x, y, dx, dy, r):
     return out[:n]
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def sweep_circle_circle(px, py, dx, dy, r0, qx, qy, r1):
     """movement.sweep_circle_circle: (hit, t, nx, ny)."""
     mx = px - qx
@@ -551,7 +551,7 @@ def sweep_circle_circle(px, py, dx, dy, r0, qx, qy, r1):
     return True, t0, nx, ny
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def sweep_circle_rounded_rect(px, py, dx, dy, r, cx, cy, hx, hy):
     """movement.sweep_circle_rounded_rect: (hit, t, nx, ny)."""
     cr = 0.2 * _py_min(hx, hy)
@@ -571,7 +571,7 @@ def sweep_circle_rounded_rect(px, py, dx, dy, r, cx, cy, hx, hy):
     return sweep_circle_circle(px, py, dx, dy, r, fx, fy, cr)
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)
 def move(grid, tiles, px, py, dx, dy, r, half_w, half_h, obox, oxs, oys, oas, obs):
     """movement.move: the new centre. tiles: whether to meet the solid tiles
     (World.move_hits, as the reference's tile_hits); obstacles as arrays
@@ -811,7 +811,7 @@ def _cached() -> bool:
     try:
         import os
         for k in (ray_fraction, sweep, sweep_many, move_hits, move, clearance, inside):
-            if not os.path.exists(k._cache._cache_file._index_path):
+            if not os.path.exists(k._cache._cache_file._index_path):  # type: ignore[union-attr]
                 return False
         return True
     except Exception:                       # numba internals moved: just compile
