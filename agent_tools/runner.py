@@ -99,15 +99,10 @@ class AgentRun:
         except (RpcError, ValueError, KeyError) as exc:
             raise AgentError(getattr(exc, "message", None) or " ".join(str(exc).split())) from None
         self.spec = g.spec
-        every = list(self.spec.eval_seeds)
-        if self.seeds is not None and self.seeds < 1:
-            raise AgentError(f"--seeds must be at least 1, got {self.seeds}")
-        from synth.search import check_seed_count
         try:
-            check_seed_count(self.spec, self.seeds)
+            self.seed_list = self.spec.first_seeds(self.seeds)
         except ValueError as exc:
-            raise AgentError(str(exc)) from None
-        self.seed_list = every if self.seeds is None else every[:self.seeds]
+            raise AgentError(f"--seeds {exc}") from None
         self.calls = 0
         self.tests = 0
         self.turns = 0

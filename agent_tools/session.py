@@ -100,9 +100,10 @@ class Session:
             raise SessionError(exc.message) from None
         except (ValueError, KeyError, OSError) as exc:
             raise SessionError(" ".join(str(exc).split())) from None
-        every = list(spec.eval_seeds)
-        if seeds is not None and not 1 <= seeds <= len(every):
-            raise SessionError(f"--seeds must be 1 to {len(every)} ({spec.name}'s evaluation seeds), got {seeds}")
+        try:
+            chosen = spec.first_seeds(seeds)
+        except ValueError as exc:
+            raise SessionError(f"--seeds {exc}") from None
         folder = Path(folder)
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -111,7 +112,7 @@ class Session:
         except OSError as exc:
             raise SessionError(f"{folder}: cannot write: {exc.strerror or exc}") from None
         info = {"game": spec.name, "mode": mode, "tools": list(MODE_TOOLS[mode]), "minutes": minutes,
-                "seeds": every if seeds is None else every[:seeds], "started": time.time(),
+                "seeds": chosen, "started": time.time(),
                 "started_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "calls": 0, "tests": 0, "best": None}
         _write_atomic(folder / SESSION_FILE, info)
         return cls(folder, info, tool)

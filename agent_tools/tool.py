@@ -91,20 +91,17 @@ class Tool:
     @staticmethod
     def seeds(game, p: Params) -> list[int]:
         v = p.p.get("seeds")
-        every = list(game.spec.eval_seeds)
-        if v is None:
-            return every
-        if isinstance(v, int) and not isinstance(v, bool):
-            if v < 1:
-                raise _params_error(f"{p.method}: 'seeds' must be at least 1, got {v}")
-            if v > len(every):
-                raise _params_error(f"{p.method}: 'seeds' {v}: {game.spec.name} has {len(every)} evaluation "
-                                    f"seeds (a list names any others)")
-            return every[:v]
+        if v is None or (isinstance(v, int) and not isinstance(v, bool)):
+            try:
+                return game.spec.first_seeds(v)
+            except ValueError as exc:
+                hint = " (a list names any others)" if v and v > 1 else ""
+                raise _params_error(f"{p.method}: 'seeds' {exc}{hint}") from None
         if isinstance(v, list) and v and all(isinstance(s, int) and not isinstance(s, bool) for s in v):
-            twice = sorted({s for s in v if v.count(s) > 1})
-            if twice:
-                raise _params_error(f"{p.method}: 'seeds': seed {twice[0]} is given more than once")
+            from beyond_grid.spec import repeated_seed
+            twice = repeated_seed(v)
+            if twice is not None:
+                raise _params_error(f"{p.method}: 'seeds': seed {twice} is given more than once")
             return list(v)
         raise _params_error(f"{p.method}: 'seeds' must be a count (the first N evaluation seeds) "
                             f"or a non-empty list of integers")

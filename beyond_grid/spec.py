@@ -21,6 +21,12 @@ from beyond_grid.specio import SpecError
 SHAPES = ("sphere", "cylinder", "capsule", "cuboid")
 
 
+def repeated_seed(seeds) -> int | None:
+    """The least seed a seed list names more than once (it would count twice), or None."""
+    twice = sorted({x for x in seeds if seeds.count(x) > 1})
+    return twice[0] if twice else None
+
+
 @dataclass(frozen=True)
 class Shape:
     kind: str                      # sphere | cylinder | capsule | cuboid
@@ -169,9 +175,17 @@ class GameSpec:
     def tiles(self) -> bool:
         return self.player_template.tiles
 
-    @property
-    def eval_seeds(self) -> list[int]:
-        return list(self.seeds)
+    def first_seeds(self, n: int | None = None) -> list[int]:
+        """The first n evaluation seeds (all of them when n is None); a
+        ValueError whose message the caller prefixes with its option's name
+        ("--seeds", "evaluate: 'seeds'") when n is out of range."""
+        if n is None:
+            return list(self.seeds)
+        if n < 1:
+            raise ValueError(f"must be at least 1, got {n}")
+        if n > len(self.seeds):
+            raise ValueError(f"{n}: {self.name} has {len(self.seeds)} evaluation seeds")
+        return list(self.seeds[:n])
 
     def heldout_seeds(self, n: int | None = None) -> list[int]:
         n = len(self.seeds) if n is None else n

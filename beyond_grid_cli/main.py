@@ -28,6 +28,7 @@ import json
 import os
 import sys
 
+from beyond_grid.spec import repeated_seed
 from beyond_grid.specio import SpecError
 from dsl import DslError
 from dsl.__main__ import read_program
@@ -66,19 +67,15 @@ def _seed_list(game, n: int | None, seeds: str | None) -> list[int]:
             raise CliError(f"--seed-list: expected comma-separated integers, got '{seeds}'") from None
         if not out:
             raise CliError("--seed-list is empty")
-        twice = sorted({x for x in out if out.count(x) > 1})
-        if twice:
-            raise CliError(f"--seed-list: seed {twice[0]} is given more than once (it would count twice)")
+        twice = repeated_seed(out)
+        if twice is not None:
+            raise CliError(f"--seed-list: seed {twice} is given more than once (it would count twice)")
         return out
-    all_seeds = game.spec.eval_seeds
-    if n is None:
-        return all_seeds
-    if n < 1:
-        raise CliError(f"--seeds must be at least 1, got {n}")
-    if n > len(all_seeds):
-        raise CliError(f"--seeds {n}: {game.spec.name} has {len(all_seeds)} evaluation seeds "
-                       "(--seed-list names any others)")
-    return all_seeds[:n]
+    try:
+        return game.spec.first_seeds(n)
+    except ValueError as exc:
+        hint = " (--seed-list names any others)" if n and n > 1 else ""
+        raise CliError(f"--seeds {exc}{hint}") from None
 
 
 class _Progress:

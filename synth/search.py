@@ -188,9 +188,12 @@ class _Producer(threading.Thread):
 
 
 def check_seed_count(spec, n: int | None) -> None:
-    """`--seeds n`, the first n evaluation seeds: at most the game's (ValueError)."""
-    if n and n > len(spec.seeds):
-        raise ValueError(f"--seeds {n}: {spec.name} has {len(spec.seeds)} evaluation seeds")
+    """`--seeds n`, the first n evaluation seeds (GameSpec.first_seeds): a
+    ValueError naming the option when the game has fewer."""
+    try:
+        spec.first_seeds(n or None)        # 0: every seed (SearchConfig.seeds)
+    except ValueError as exc:
+        raise ValueError(f"--seeds {exc}") from None
 
 
 class ResumeError(ValueError):

@@ -67,7 +67,7 @@ def test_check(tool):
 def test_evaluate_matches_the_game(tool):
     r = result(tool, "evaluate", {"game": GAME, "policy": POLICY, "seeds": 2})
     game = Game(load_game_spec(GAME))
-    seeds = game.spec.eval_seeds[:2]
+    seeds = game.spec.first_seeds(2)
     assert r["seeds"] == seeds
     assert r["scores"] == [game.play(POLICY, s) for s in seeds]
     assert r["min"] == min(r["scores"]) and r["size"] == 10
@@ -255,7 +255,7 @@ def test_json_rpc_tool_on_a_session(tmp_path):
                        timeout=120)
     assert p.returncode == 0, p.stderr
     outs = [json.loads(line) for line in p.stdout.splitlines()]
-    assert len(outs) == 3 and outs[0]["result"]["seeds"] == list(Game(load_game_spec(GAME)).spec.eval_seeds[:2])
+    assert len(outs) == 3 and outs[0]["result"]["seeds"] == list(Game(load_game_spec(GAME)).spec.seeds[:2])
     assert "unknown tool 'sketch'" in outs[1]["error"]["message"]
     assert "fixes the seeds" in outs[2]["error"]["message"]
     info = json.loads((tmp_path / "s" / "session.json").read_text())

@@ -96,7 +96,7 @@ def test_phases_records_and_the_best(spec, first):
     # the best beats the reference and the baseline and is what the game scores
     game = Game(spec)
     pol = game.compile(res.best.program)
-    seeds = list(spec.eval_seeds[:2])
+    seeds = list(spec.seeds[:2])
     assert [res.best.scores[str(s)] for s in seeds] == [float(game.episode(s, pol).run()) for s in seeds]
     ref = game.compile(spec.policies["reference"])
     assert res.best.score >= min(float(game.episode(s, ref).run()) for s in seeds)

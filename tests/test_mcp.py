@@ -69,7 +69,7 @@ def test_results_are_the_tools(calls):
     got = _json(calls["evaluate"])
     want = tool.call("evaluate", {"game": GAME, "policy": POLICY, "seeds": 2})
     assert got == json.loads(json.dumps(want))
-    assert got["seeds"] == list(tool.game(GAME).spec.eval_seeds[:2])
+    assert got["seeds"] == list(tool.game(GAME).spec.seeds[:2])
     assert calls["evaluate"].structuredContent == got
 
 
