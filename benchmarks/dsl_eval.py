@@ -45,7 +45,7 @@ from benchmarks.rollout import close_quietly, ray_clock  # noqa: E402
 from beyond_grid.engine import Game, Sim  # noqa: E402
 from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.registry import load_game_spec  # noqa: E402
-from dsl.grammar import (CONSTANT, COINCIDENT, DIRECTION_STEP, GAP_ANGLE,  # noqa: E402
+from dsl.grammar import (CONSTANT, COINCIDENT, DIRECTION_ORDER, DIRECTION_STEP, GAP_ANGLE,  # noqa: E402
                          MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
 
 NAN = float("nan")
@@ -53,7 +53,7 @@ INF = float("inf")
 ZERO = (0.0, 0.0)
 
 # maxDirection's 32 directions: offsets 0, +1, -1, ..., +15, -15, +16 steps from the heading
-_OFFSETS = [0] + [s * k for k in range(1, NUM_RAYS // 2) for s in (1, -1)] + [NUM_RAYS // 2]
+_OFFSETS = list(DIRECTION_ORDER)
 COS = np.array([math.cos(k * DIRECTION_STEP) for k in _OFFSETS])
 SIN = np.array([math.sin(k * DIRECTION_STEP) for k in _OFFSETS])
 GC, GS = math.cos(GAP_ANGLE), math.sin(GAP_ANGLE)

@@ -24,6 +24,7 @@ from numba import njit
 
 from beyond_grid import movement as mv
 from beyond_grid.engines import load_game
+from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP
 from beyond_grid.native import geometry as G
 from beyond_grid.native.geometry import NativeWorld, ensure_compiled
 from beyond_grid.registry import game_names
@@ -76,7 +77,7 @@ def _in_numba_us(fn, args, n, repeats=3):
 
 def inputs(w, r, n, rs):
     lo_x, hi_x, lo_y, hi_y = -w.width / 2 + r, w.width / 2 - r, -w.height / 2 + r, w.height / 2 - r
-    ks = np.array([0] + [s * k for k in range(1, 16) for s in (1, -1)] + [16]) * (math.pi / 32)
+    ks = np.array(DIRECTION_ORDER) * DIRECTION_STEP
     many, one, moves = [], [], []
     cells = list(zip(*np.nonzero(w.solid)))
     for _ in range(n):

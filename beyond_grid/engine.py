@@ -44,23 +44,25 @@ from typing import Any, Callable, Iterable, Mapping, cast
 
 import numpy as np
 
+import dsl
+from dsl import Env
+from dsl.branches import probe_for
+from dsl.errors import DslError
+from dsl.grammar import CLOSEST_START, MOVE_PER_FRAME, TURN_PER_FRAME
+from dsl.runtime import NONE, PASS
+from dsl.types import Type
 from beyond_grid import movement as mv
 from beyond_grid import level as lvl
 from beyond_grid.rng import PCG32
 from beyond_grid.state import State
 from beyond_grid.world import MAXT, World
 
-NONE = -1
-MOVE_PER_FRAME = 0.04       # Settings.SPEED
-TURN_PER_FRAME = 0.05       # Settings.ROTSPEED
 THROW_SPEED = 0.2           # State.Throw's STRENGTH, units per frame
 THROW_STUN = 15             # frames a thrower is stunned
 GRAVITY = 0.005
 HEARING = 0.75              # Template.hearingRad
 VISION_COS = -1.0           # Template.visionCos: everything in view
 HOLD_DROP = 0.1             # a held item sits 0.1 below the top of its holder
-PASS = (0, False, 0.0, 0.0)
-CLOSEST_START = 1000.0      # closest's running min starts here (dsl.grammar)
 _BLOCK = 32                  # rays per cached block of a batched sweep (maxDirection's 32)
 
 
@@ -106,10 +108,13 @@ class TemplateInfo:
         return 0.5 * self.size_z
 
 
+_DEFAULTS: dict[Type, Any] = {Type.BOOL: False, Type.FLOAT: 0.0, Type.VECTOR: (0.0, 0.0), Type.OBJECT: NONE,
+                              Type.TEMPLATE: -1, Type.TILE: "", Type.ACTION: PASS}
+
+
 def _default(t) -> Any:
-    name = getattr(t, "value", str(t))
-    return {"bool": False, "float": 0.0, "vector": (0.0, 0.0), "object": NONE,
-            "template": -1, "tile": "", "action": PASS}.get(name)
+    """A sensor's or let's value before its first write (by its declared type)."""
+    return _DEFAULTS.get(Type(t))
 
 
 @dataclass
@@ -133,23 +138,17 @@ def _compile(node, env, expected=None, origin="program") -> Callable | None:
         return None
     if callable(node) and not hasattr(node, "op"):
         return node
-    import dsl
     if isinstance(node, str):
         node = dsl.parse(node, origin=origin)
     return dsl.compile_expr(node, env, expected=expected, origin=origin)
 
 
 def _global_env(spec):
-    try:
-        from dsl import Env
-    except ImportError:  # pragma: no cover - while the DSL is being rewritten
-        from dsl.env import Env
     return Env(names={}, templates=spec.template_names, binders=(), effects=True,
                tiles=spec.tiles)
 
 
 def _type(name):
-    from dsl.types import Type
     return Type(name)
 
 
@@ -985,8 +984,6 @@ class Sim:
             probe = fn
             node = getattr(fn, "node", None)
             if node is not None and getattr(self.game.spec, "player", None):
-                from dsl.branches import probe_for
-                from dsl.errors import DslError
                 try:
                     probe = probe_for(node, self.game.spec.player_template.env(effects=False))
                 except DslError:
@@ -1382,7 +1379,6 @@ class Game:
             return program
         if callable(program) and not hasattr(program, "op"):
             return Policy(program, getattr(program, "__name__", "function"), None, origin)
-        import dsl
         text = program if isinstance(program, str) else None
         node = dsl.parse(program, origin=origin) if isinstance(program, str) else program
         env = self.spec.player_template.env(effects=False)

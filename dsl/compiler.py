@@ -21,8 +21,8 @@ import numpy as np
 
 from dsl.env import Env
 from dsl.errors import DslError
-from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, CONSTANT, DIRECTION_STEP,
-                         GAP_ANGLE, MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS,
+from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, CONSTANT, DIRECTION_ORDER,
+                         DIRECTION_STEP, GAP_ANGLE, MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS,
                          ZERO_SQ)
 from dsl.runtime import NONE, PASS
 from dsl.syntax import Node, to_text
@@ -34,9 +34,7 @@ NAN = float("nan")
 INF = float("inf")
 ZERO = (0.0, 0.0)
 
-# maxDirection's directions, in the original's evaluation order: offsets
-# 0, +1, -1, +2, -2, ..., +15, -15, +16 steps of pi/32 from the heading.
-OFFSETS = [0] + [s * k for k in range(1, NUM_RAYS // 2) for s in (1, -1)] + [NUM_RAYS // 2]
+OFFSETS = list(DIRECTION_ORDER)
 assert len(OFFSETS) == NUM_RAYS
 ROT_C = np.array([math.cos(k * DIRECTION_STEP) for k in OFFSETS])
 ROT_S = np.array([math.sin(k * DIRECTION_STEP) for k in OFFSETS])

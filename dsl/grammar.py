@@ -40,6 +40,9 @@ A, B, F, V, O, T, L, TL, VOID, ANY, NAME = (
 CONSTANT = 2.5                       # Game.constant
 NUM_RAYS = 32                        # maxDirection samples
 DIRECTION_STEP = 0.5 * 2 * math.pi / NUM_RAYS   # MAX_DIRECTION_ZONE * tau / NUM_RAYS = pi/32
+# maxDirection's directions in the original's evaluation order (ties keep the
+# first): 0, +1, -1, +2, -2, ..., +15, -15, +16 steps of DIRECTION_STEP
+DIRECTION_ORDER = (0, *(s * k for k in range(1, NUM_RAYS // 2) for s in (1, -1)), NUM_RAYS // 2)
 GAP_ANGLE = 2 * math.pi / (4 * NUM_RAYS)        # gap's side rays: +-2pi/128
 NEAR_DISTANCE = 0.01                 # contact: body gap <= 0.01; distance subtracts it
 MOVE_PER_FRAME = 0.04                # Settings.SPEED (times the template speed)

@@ -40,17 +40,16 @@ try:
 except ImportError as exc:  # pragma: no cover - the rl/dev extras install it
     raise ImportError("beyond_grid.envs needs gymnasium: pip install 'beyond-grid[rl]'") from exc
 
+from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP, NUM_RAYS
+from dsl.runtime import NONE, PASS
 from beyond_grid.engine import Episode, Game
 from beyond_grid.engines import load_game
 
-NONE = -1
-N_DIRS = 32
+N_DIRS = NUM_RAYS
 USE = 2 * N_DIRS                     # the use action's index
 N_ACTIONS = USE + 1
-PASS = (0, False, 0.0, 0.0)
-# maxDirection's order: 0, +1, -1, ..., +15, -15, +16 (times pi/32)
-ORDER = [0] + [s * k for k in range(1, 16) for s in (1, -1)] + [16]
-OFFSETS = np.array(ORDER, dtype=float) * (math.pi / 32.0)
+ORDER = list(DIRECTION_ORDER)       # the observation's rays, in maxDirection's order
+OFFSETS = np.array(ORDER, dtype=float) * DIRECTION_STEP
 COS = np.cos(OFFSETS)
 SIN = np.sin(OFFSETS)
 TRAIN_SEED_BASE = 1_000_000          # unseeded resets draw from [base, base + train_seeds)
