@@ -425,7 +425,6 @@ class World:
         self.ox = self.W / 2.0          # grid u = x + ox
         self.oy = self.H / 2.0
         self.any_solid = bool(self.solid.any())
-        self.free_flat = np.flatnonzero(~self.solid.reshape(-1)).tolist()   # tiles j + i*W, not solid
         self._rows = [list(map(bool, row)) for row in self.solid]
         self._ring = [list(map(int, row)) for row in _ring_distance(self.solid)]
         self._client: int | None = None

@@ -15,8 +15,8 @@ aggregate table from its own per-game table (coding agent 0.7635 -> 0.76,
 agentic sketching 1.2244 -> 1.22 against the printed 1.23), where the plain
 ratio score/Search gives 0.78 and 1.14 (tests/test_experiments.py checks
 both). The trivial scores of the paper's engine are not printed either;
-TRIVIAL holds this engine's (the minimum over every evaluation seed, as
-docs/games/*.md list them).
+callers pass this engine's (`experiments.report.recorded_trivial`: the
+minimum over every evaluation seed, as docs/games/*.md list them).
 """
 from __future__ import annotations
 
@@ -84,10 +84,6 @@ TOOL_CALLS: dict[str, dict[str, object]] = {
 TOOL_CALL_TOTALS = {"Search attempts": 213, "Valid searches": 203, "Direct policy evals": 52,
                     "Distinct sketches": 150, "Bound increases (imm.)": (46, 21)}
 
-# this engine's trivial policy, (go (dir self)), min over every evaluation seed (docs/games/*.md)
-TRIVIAL = _row(0, 0, 0, 0, 0, -26, 0, 1, 51, 0, 0, 8911, 0, 1)
-
-
 def normalise(score: float | None, search: float | None, trivial: float | None) -> float | None:
     """A method's score in a game with the trivial policy at 0 and Search at 1;
     None where a number is missing or Search does no better than trivial
@@ -99,9 +95,9 @@ def normalise(score: float | None, search: float | None, trivial: float | None) 
     return (score - trivial) / (search - trivial)
 
 
-def paper_normalised(method: str, trivial: dict[str, float] | None = None) -> dict[str, float | None]:
-    """The paper's per-game normalised scores of a method, from its own table."""
-    trivial = TRIVIAL if trivial is None else trivial
+def paper_normalised(method: str, trivial: dict[str, float]) -> dict[str, float | None]:
+    """The paper's per-game normalised scores of a method, from its own table,
+    with `trivial` (per game) as the zero point."""
     row = SCORES[method]
     return {g: normalise(row[g], SCORES["search"][g], trivial.get(g)) for g in GAMES}
 
@@ -112,4 +108,4 @@ def mean(values) -> float | None:
 
 
 __all__ = ["GAMES", "METHODS", "LABELS", "SCORES", "PPO_MEAN", "AGGREGATE", "EXPRESSION_SIZES", "TOOL_CALLS",
-           "TOOL_CALL_TOTALS", "TRIVIAL", "normalise", "paper_normalised", "mean", "BUDGET_MINUTES", "PPO_FRAMES"]
+           "TOOL_CALL_TOTALS", "normalise", "paper_normalised", "mean", "BUDGET_MINUTES", "PPO_FRAMES"]

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from experiments import paper
+from experiments.game_docs import recorded_scores
 from experiments.paper import GAMES, LABELS, METHODS, mean, normalise
 
 COLORS = {"search": "#d62728", "sketch": "#ff7f0e", "agent-sketch": "#9467bd", "agent-coding": "#17becf",
@@ -207,6 +208,14 @@ def read_ppo(cell: CellData, folder: Path) -> None:
     cell.elapsed = _num(r.get("wall_s"))
 
 
+
+def recorded_trivial(games) -> dict[str, float]:
+    """The trivial policy's minimum over the evaluation seeds, per game, as
+    recorded (tests/data/scores): the zero point of the paper's normalised
+    scores (experiments.paper.normalise)."""
+    return {g: min(recorded_scores(g)["trivial"]) for g in games}
+
+
 @dataclass
 class Run:
     root: Path
@@ -324,7 +333,7 @@ def aggregate_table(run: Run) -> Table:
         got = [v for v in norms if v is not None]
         paper_agg = paper.AGGREGATE.get(m)
         if m in paper.SCORES:
-            pn = paper.paper_normalised(m)
+            pn = paper.paper_normalised(m, recorded_trivial(GAMES))
             paper_all = paper_agg[0] if paper_agg else mean(pn.values())
             paper_same = mean(pn.get(g) for g in games if g in pn)
         else:
@@ -362,7 +371,7 @@ def normalised_table(run: Run) -> Table:
     for m in run.methods:
         rows.append([f"{LABELS[m]} (run)"] + [r2(run.normalised(g, m)) for g in run.games])
         if m in paper.SCORES:
-            pn = paper.paper_normalised(m)
+            pn = paper.paper_normalised(m, recorded_trivial(GAMES))
             rows.append([f"{LABELS[m]} (paper)"] + [r2(pn.get(g)) for g in run.games])
     return Table("normalised", "Per-game normalised scores", ["Method"] + run.games, rows,
                  "— where Search does no better than the trivial policy (no scale) or a score is missing.")

@@ -188,7 +188,7 @@ def test_report_numbers_from_synthetic_logs(synthetic):
     assert float(agg[("Coding agent", "paper")]) == 0.76 and float(agg[("Search", "paper")]) == 1.0
     assert agg[("LLM-free sketching", "paper")] == ""                           # not a method of the paper's
     # the paper's per-game table normalised over this run's games
-    pn = paper.paper_normalised("agent-coding")
+    pn = paper.paper_normalised("agent-coding", report.recorded_trivial(paper.GAMES))
     want = (pn["MouseCats"] + pn["Chase"] + pn["Seek"]) / 3
     assert float(agg[("Coding agent", "paper, these games")]) == pytest.approx(want, abs=0.005)
     scores = table_rows(csvp, "scores")
@@ -313,8 +313,8 @@ def test_paper_numbers_are_the_papers():
 
 
 def test_the_normalisation_reproduces_the_papers_aggregate():
-    coding = paper.mean(paper.paper_normalised("agent-coding").values())
-    sketching = paper.mean(paper.paper_normalised("agent-sketch").values())
+    coding = paper.mean(paper.paper_normalised("agent-coding", report.recorded_trivial(paper.GAMES)).values())
+    sketching = paper.mean(paper.paper_normalised("agent-sketch", report.recorded_trivial(paper.GAMES)).values())
     assert round(coding, 2) == paper.AGGREGATE["agent-coding"][0]
     assert abs(sketching - paper.AGGREGATE["agent-sketch"][0]) < 0.01
     # the plain ratio score / Search does not (0.78, 1.14)
