@@ -109,7 +109,7 @@ def test_coding_agent_runs_calls_logs_and_keeps_the_best(tmp_path, capsys):
     assert first["messages"][0]["role"] == "system" and "MINIMUM" in first["messages"][0]["content"]
     # the tool results went back to the model, as the tool's results
     tool = Tool()
-    seeds = list(tool.game(GAME).spec.eval_seeds[:2])
+    seeds = list(tool.game(GAME).spec.seeds[:2])
     want_check = tool.call("check", {"game": GAME, "policy": POLICY})
     want_eval = json.loads(json.dumps(tool.call("evaluate", {"game": GAME, "policy": POLICY, "seeds": seeds})))
     msgs = fake.requests[2]["body"]["messages"]
@@ -179,7 +179,7 @@ def test_unreachable_endpoint_fails_fast_with_one_line(tmp_path):
 def test_prompt_has_the_game_grammar_objective_and_budget():
     from beyond_grid.registry import load_game_spec
     spec = load_game_spec(GAME)
-    seeds = list(spec.eval_seeds)
+    seeds = list(spec.seeds)
     p = system_prompt(spec, "sketch", seeds, 20, 200)
     assert "# ButtonCheese" in p and "(raydist vector)" in p and "(maxDirection float)" in p
     assert "`cheese`: object" in p and "MINIMUM" in p and "20 minutes" in p and "sketch(" in p
@@ -272,7 +272,8 @@ def _cli_run(tmp_path, agent, mode, minutes="5", sleep=None, monkeypatch=None):
     out = tmp_path / "run"
     rc = main(["agent", GAME, "--agent", agent, "--mode", mode, "--minutes", minutes, "--seeds", "2",
                "--out", str(out), "--quiet"])
-    record = json.loads((tmp_path / "record.json").read_text())
+    rec_path = tmp_path / "record.json"
+    record = json.loads(rec_path.read_text()) if rec_path.exists() else None
     summary = json.loads((out / "summary.json").read_text())
     return rc, out, record, summary
 
@@ -281,7 +282,7 @@ def _cli_run(tmp_path, agent, mode, minutes="5", sleep=None, monkeypatch=None):
 def test_cli_agent_command_line_workspace_and_the_tools_record(tmp_path, monkeypatch, agent, mode, capsys):
     pytest.importorskip("mcp")
     rc, out, rec, summary = _cli_run(tmp_path, agent, mode, monkeypatch=monkeypatch)
-    assert rc == 0
+    assert rc == 0 and rec is not None
     argv = rec["argv"]
     ws = (out / "workspace").resolve()
     # the workspace: the rules, the grammar, the DSL reference, the prompt, the report
@@ -311,7 +312,7 @@ def test_cli_agent_command_line_workspace_and_the_tools_record(tmp_path, monkeyp
     want = ["check", "evaluate"] + (["describe", "sketch"] if mode == "sketching" else [])
     assert rec["tools"] == sorted(want) and rec["read_only"]
     tool = Tool()
-    seeds = list(tool.game(GAME).spec.eval_seeds[:2])
+    seeds = list(tool.game(GAME).spec.seeds[:2])
     assert rec["evaluate"]["seeds"] == seeds
     assert rec["evaluate"] == json.loads(json.dumps(tool.call("evaluate", {"game": GAME, "policy": POLICY,
                                                                            "seeds": seeds})))
@@ -343,7 +344,15 @@ def test_cli_agent_is_stopped_at_the_budget(tmp_path, monkeypatch):
                                      monkeypatch=monkeypatch)
     took = time.monotonic() - t0
     assert rc == 0 and summary["stopped"] == "time" and 18 <= took < 60
-    assert summary["returncode"] != 0 and summary["score"] == rec["evaluate"]["min"]
+    assert summary["returncode"] != 0
+    # The fake records after its MCP calls; on a loaded machine the server's
+    # start (importing the SDK and the engine) and the evaluation can outlast
+    # the 18 s budget, and then the agent is stopped before it scored anything
+    # (this was the test's one flake: no record.json).
+    if rec is None:        # (or stopped between its evaluate and the record)
+        assert summary["tests"] in (0, 1) and (summary["score"] is None) == (summary["tests"] == 0)
+    else:
+        assert summary["score"] == rec["evaluate"]["min"]
     # the agent's process group and the MCP server it started are gone
     pids = [json.loads(line)["pid"] for line in (out / "session" / "servers.jsonl").read_text().splitlines()]
     assert pids and summary["servers_ended"] == pids
