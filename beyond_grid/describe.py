@@ -4,15 +4,15 @@ derived from the spec itself (and the start state the engine builds from
 it), so it cannot drift from what the engine does."""
 from __future__ import annotations
 
+from dsl import pretty
+from dsl.grammar import MOVE_PER_FRAME as UNITS_PER_FRAME
+from dsl.grammar import TURN_PER_FRAME
 from beyond_grid.spec import GameSpec, TemplateSpec
 
 FPS = 60                 # the original's display rate; one tick per frame
-UNITS_PER_FRAME = 0.04   # forward move per frame at speed multiplier 1
-TURN_PER_FRAME = 0.05    # radians per frame at speed multiplier 1
 
 
 def _text(node) -> str:
-    from dsl import pretty
     return pretty(node, width=76)
 
 
