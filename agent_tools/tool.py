@@ -151,7 +151,7 @@ class Tool:
         p = Params("sketch", params, ("game", "sketch", "max_size", "antipatterns", "seeds", "minutes"))
         from beyond_grid.engines import game_from_source
         from synth.search import SearchConfig, check_seed_count
-        from synth.sketch import SketchSearch
+        from synth.sketch import sketch_search
         game = self.game(p.get("game", str))
         text = p.get("sketch", str)
         max_size = p.get("max_size", int, required=False)
@@ -168,7 +168,7 @@ class Tool:
         except ValueError as exc:
             raise _params_error(f"sketch: {exc}".replace("--max-size", "max_size")
                                 .replace("--minutes", "minutes").replace("--seeds", "'seeds'")) from None
-        res = SketchSearch(game.spec, text, cfg, tuple(anti), None, game_from_source).run()
+        res = sketch_search(game.spec, text, cfg, tuple(anti), None, game_from_source).run()
         return {"sketch": res.sketch, "hole": res.hole, "binder": res.binder, "max_size": res.max_size,
                 "best": [{"size": r["size"], "fragment": r["fragment"], "fragment_size": r["fragment_size"],
                           "policy": r["policy"], "policy_size": r["policy_size"], "score": r["score"],

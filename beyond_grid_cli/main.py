@@ -385,7 +385,7 @@ def cmd_sketch(args) -> int:
     """A sketch search (synth.sketch): the best completed policy per fragment size."""
     from beyond_grid.engines import game_from_source
     from synth.search import SearchConfig
-    from synth.sketch import SketchError, SketchSearch
+    from synth.sketch import SketchError, sketch_search
     if args.auto:
         return _cmd_autosketch(args)
     if args.sketch is None:
@@ -403,7 +403,7 @@ def cmd_sketch(args) -> int:
     state = checkpoint_to_resume(out, resume=args.resume, overwrite=args.overwrite)
     try:
         cfg.check()
-        run = SketchSearch(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source,
+        run = sketch_search(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source,
                            checkpoint=f"{out}/state.json", resume=state)
     except (SketchError, ValueError) as exc:      # a checkpoint of another search (ResumeError) too
         raise CliError(str(exc)) from None
@@ -427,7 +427,7 @@ def _cmd_autosketch(args) -> int:
     """`sketch GAME --auto`: sketches punched into the best programs so far,
     each hole searched bottom-up, one budget (synth.autosketch)."""
     from beyond_grid.engines import game_from_source
-    from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, AutoSketch
+    from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, auto_sketch_search
     from synth.search import SearchConfig
     if args.sketch is not None:
         raise CliError(f"sketch --auto makes its own sketches; drop the SKETCH argument ({args.sketch!r})")
@@ -458,7 +458,7 @@ def _cmd_autosketch(args) -> int:
     checkpoint_to_resume(out, overwrite=args.overwrite, resumable=False)
     try:
         cfg.check()
-        run = AutoSketch(game.spec, cfg, auto, None, game_from_source)
+        run = auto_sketch_search(game.spec, cfg, auto, None, game_from_source)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     recorder = open_recorder(out, resumable=False, quiet=args.quiet)   # an auto sketch keeps no checkpoint

@@ -10,7 +10,7 @@ search inside each hole, under one time budget (docs/agent.md section 5).
        found) get typed holes punched into them, one sketch per subterm
        (the subterm replaced by `HOLE:its type`), and, for the best program
        P and each other parent Q, `(if HOLE:bool P Q)` and `(if HOLE:bool Q P)`;
-    3. each sketch is searched bottom-up (`synth.sketch.SketchSearch`'s
+    3. each sketch is searched bottom-up (`synth.sketch.SketchSource`'s
        fragment stream) up to a fragment bound, bounds rising through
        `hole_sizes`: all sketches of the best parent at the smallest bound,
        then the next parent's, ..., then the next bound. A new best changes
@@ -41,8 +41,8 @@ from dsl.syntax import Node, parse, to_text
 from dsl.typecheck import analyse
 from dsl.types import Type
 from synth.protocol import GameFactory, SpecLike
-from synth.search import Best, Search, SearchConfig, SearchResult
-from synth.sketch import SketchError, SketchSearch, _env
+from synth.search import Best, Enumeration, Search, SearchConfig, SearchResult
+from synth.sketch import SketchError, SketchSource, _env
 
 DEFAULT_HOLE_SIZES = (4, 6, 8)
 # no fragment may hold a constant condition: a hole punched where a condition was, filled with true
@@ -147,19 +147,19 @@ def sketches_of(program: Node, env, types: frozenset, others=()) -> list[str]:
     return out
 
 
-class AutoSketch(Search):
-    """The auto sketch search (see the module doc). `config` is the search's
-    (budget, workers, seeds, the plain phase's size bound, antipatterns);
-    `auto` the sketching's."""
+class AutoSketchSource:
+    """The auto sketch's candidates as a search's source (see the module
+    doc): the reference, the plain enumeration, then each sketch's
+    completions. It reads the search's settled results (`run.baseline`,
+    `run.discoveries`) to choose the next sketch."""
+    bounded = False                    # sketch completions may be longer than the plain bound
 
-    def __init__(self, spec: SpecLike, config: SearchConfig, auto: AutoConfig | None = None,
-                 on_record=None, game_factory: GameFactory | None = None):
-        auto = auto or AutoConfig()
-        auto.check()
-        config = replace(config, prefetch=False)
-        if config.minutes is None and auto.max_sketches is None:
-            raise ValueError("an auto sketch needs an end: --minutes or --max-sketches")
-        super().__init__(spec, config, on_record, game_factory)
+    def __init__(self, spec: SpecLike, config: SearchConfig, auto: AutoConfig):
+        self.plain = Enumeration(spec, config)
+        self.grammar, self.matcher = self.plain.grammar, self.plain.matcher
+        self.store, self.filter = self.plain.store, self.plain.filter
+        self.spec = spec
+        self.cfg = config
         self.auto = auto
         self.sk_env = _env(spec)
         self.types = frozenset(self.grammar.types)
@@ -172,10 +172,10 @@ class AutoSketch(Search):
         self.plain_tested = 0
 
     # --- what was found -------------------------------------------------------------
-    def parents(self) -> list[Best]:
+    def parents(self, run: Search) -> list[Best]:
         """The best programs so far: the baseline and the discoveries, by min
         score (higher first), then size, then order found; distinct programs."""
-        pool = ([self.baseline] if self.baseline is not None else []) + list(self.discoveries)
+        pool = ([run.baseline] if run.baseline is not None else []) + list(run.discoveries)
         pool.sort(key=lambda b: (-b.score, b.size, b.index))
         out, seen = [], set()
         for b in pool:
@@ -184,9 +184,9 @@ class AutoSketch(Search):
                 out.append(b)
         return out[: self.auto.parents]
 
-    def via(self, index: int) -> str:
-        """Which phase made the candidate at `index`: baseline, reference,
-        search (the plain enumeration) or sketch N."""
+    def origin(self, index: int) -> str:
+        """Which phase made the candidate at `index`: reference, search (the
+        plain enumeration) or sketch N."""
         if index < 0:
             return "baseline"
         k = bisect.bisect_right(self._starts, index) - 1
@@ -199,8 +199,8 @@ class AutoSketch(Search):
             self._starts.append(index)
             self._labels.append(label)
 
-    def _next_sketch(self) -> tuple[str, int, Best] | None:
-        parents = self.parents()
+    def _next_sketch(self, run: Search) -> tuple[str, int, Best] | None:
+        parents = self.parents(run)
         for bound in self.auto.hole_sizes:
             for rank, p in enumerate(parents):
                 others = tuple(q.program for q in parents if q is not p) if rank == 0 else ()
@@ -219,13 +219,16 @@ class AutoSketch(Search):
                         return text, bound, p
         return None
 
-    def _emit(self, event: str, **extra):
-        if event == "best" and self.best is not None:
-            extra.setdefault("via", self.via(self.best.index))
-        super()._emit(event, **extra)
+    def identity(self) -> dict:
+        return {}
+
+    def fields(self, event: str, run: Search) -> dict:
+        if event == "best" and run.best is not None:
+            return {"via": self.origin(run.best.index)}
+        return {}
 
     # --- the stream -----------------------------------------------------------------
-    def _stream(self):
+    def candidates(self, run: Search):
         """(index, program, size): the reference, the plain search's candidates,
         then each sketch's completions (see the module doc)."""
         auto, cfg = self.auto, self.cfg
@@ -251,11 +254,11 @@ class AutoSketch(Search):
                 self._segment(index, "reference")
                 yield index, text, size
                 index += 1
-        plain = super()._stream()
+        plain = self.plain.stream(0, run.c)       # (an auto sketch is never resumed)
         clock = time.perf_counter
         deadline = None
         if auto.plain_candidates is None and cfg.minutes is not None:
-            deadline = self.t0 + 60.0 * cfg.minutes * auto.plain_fraction
+            deadline = run.t0 + 60.0 * cfg.minutes * auto.plain_fraction
         count = 0
         self._segment(index, "search")
         for _, text, size in plain:
@@ -270,13 +273,13 @@ class AutoSketch(Search):
             yield index, text, size
             index += 1
         self.plain_tested = index
-        self._emit("phase", phase="sketch", plain_candidates=index)
+        run._emit("phase", phase="sketch", plain_candidates=index)
         slice_s = auto.sketch_seconds
         if slice_s is None and auto.sketch_candidates is None and cfg.minutes is not None:
             slice_s = max(5.0, 0.05 * 60.0 * cfg.minutes)
         plain_done = False
         while auto.max_sketches is None or len(self.sketches) < auto.max_sketches:
-            nxt = self._next_sketch()
+            nxt = self._next_sketch(run)
             if nxt is None:
                 if plain_done:
                     return
@@ -294,78 +297,59 @@ class AutoSketch(Search):
             sub_cfg = replace(cfg, minutes=None, max_size=bound, workers=0, max_candidates=None,
                               backend="serial")
             try:
-                sub = SketchSearch(self.spec, text, sub_cfg, CONSTANT_CONDITIONS, None, self.game_factory)
+                sub = SketchSource(self.spec, text, sub_cfg, CONSTANT_CONDITIONS)
             except (SketchError, DslError, ValueError):
                 continue
             rec: dict[str, Any] = {"n": len(self.sketches) + 1, "sketch": to_text(sub.sk.node),
                                    "hole": str(sub.sk.type), "bound": bound, "parent": parent.program,
                                    "parent_score": parent.score}
-            self._emit("sketch", **rec)
+            run._emit("sketch", **rec)
             rec.update(first=index, candidates=0)
             self.sketches.append(rec)
             self._segment(index, f"sketch {rec['n']}")
             fixed = sub.sk.node.size - sub.sk.holes
             end = None if slice_s is None else clock() + slice_s
-            try:
-                for _, program, fsize in sub._stream():
-                    if auto.sketch_candidates is not None and rec["candidates"] >= auto.sketch_candidates:
-                        break
-                    if end is not None and clock() >= end:
-                        break
-                    if program in seen:
-                        continue
-                    seen.add(program)
-                    rec["candidates"] += 1
-                    yield index, program, fixed + sub.sk.holes * fsize
-                    index += 1
-            finally:
-                for k in ("enum_s", "filter_s"):
-                    self.c[k] += sub.c[k]
+            for _, program, fsize in sub.stream(0, run.c):
+                if auto.sketch_candidates is not None and rec["candidates"] >= auto.sketch_candidates:
+                    break
+                if end is not None and clock() >= end:
+                    break
+                if program in seen:
+                    continue
+                seen.add(program)
+                rec["candidates"] += 1
+                yield index, program, fixed + sub.sk.holes * fsize
+                index += 1
         self._capped = True
 
     # --- the result -----------------------------------------------------------------
-    def by_length(self) -> list[dict]:
-        """The best policy of size <= l for every l up to the largest found
-        (sketch completions may be longer than the plain bound)."""
-        pool = ([self.baseline] if self.baseline else []) + list(self.discoveries)
-        top = max([b.size for b in pool], default=0)
-        out = []
-        for n in range(1, top + 1):
-            best = None
-            for p in pool:
-                if p.size <= n and (best is None or p.score > best.score):
-                    best = p
-            if best is not None:
-                out.append({"length": n, "program": best.program, "score": best.score, "size": best.size,
-                            "index": best.index, "source": best.source})
-        return out
-
-    def _score_baseline(self, pool):
-        super()._score_baseline(pool)
-        # a baseline longer than the plain bound still is a parent and the best so far
-        if self.best is None and self.baseline is not None:
-            self.best = self.baseline
-
-    def run(self) -> AutoSketchResult:  # type: ignore[override]
-        res = super().run()
-        for d in res.discoveries:
-            if d.source != "baseline":
-                d.source = self.via(d.index)
-        if res.best is not None and res.best.source != "baseline":
-            res.best.source = self.via(res.best.index)
+    def result(self, run: Search, res: SearchResult) -> AutoSketchResult:
         if self._capped and res.stopped == "exhausted":
             res.stopped = "sketches"
         base = {f.name: getattr(res, f.name) for f in fields(SearchResult)}
-        base["by_length"] = self.by_length()
         return AutoSketchResult(**base, tested=res.counters["tested"], plain_tested=self.plain_tested,
                                 sketches=[dict(s) for s in self.sketches])
+
+
+def auto_sketch_search(spec: SpecLike, config: SearchConfig, auto: AutoConfig | None = None, on_record=None,
+                       game_factory: GameFactory | None = None) -> Search:
+    """The auto sketch search (see the module doc): a `Search` over an
+    `AutoSketchSource`; its `run()` gives an `AutoSketchResult`. `config` is
+    the search's (budget, workers, seeds, the plain phase's size bound,
+    antipatterns); `auto` the sketching's."""
+    auto = auto or AutoConfig()
+    auto.check()
+    config = replace(config, prefetch=False)      # a sketch is chosen from what has settled
+    if config.minutes is None and auto.max_sketches is None:
+        raise ValueError("an auto sketch needs an end: --minutes or --max-sketches")
+    return Search(spec, config, on_record, game_factory, source=AutoSketchSource(spec, config, auto))
 
 
 def autosketch(spec: SpecLike, config: SearchConfig, auto: AutoConfig | None = None, on_record=None,
                game_factory: GameFactory | None = None) -> AutoSketchResult:
     """Run one auto sketch search (see the module doc)."""
-    return AutoSketch(spec, config, auto, on_record, game_factory).run()
+    return auto_sketch_search(spec, config, auto, on_record, game_factory).run()
 
 
-__all__ = ["AutoConfig", "AutoSketch", "AutoSketchResult", "DEFAULT_HOLE_SIZES", "autosketch", "punch",
-           "sketches_of", "subterm_types"]
+__all__ = ["AutoConfig", "AutoSketchResult", "AutoSketchSource", "DEFAULT_HOLE_SIZES", "auto_sketch_search",
+           "autosketch", "punch", "sketches_of", "subterm_types"]

@@ -38,13 +38,13 @@ import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Any, Callable, Iterator, Protocol
 
 from dsl.syntax import parse, size as node_size
 from synth.enumerate import Halted, Store
 from synth.evaluate import Candidate, Rollout, RolloutResult, SeedStats
 from synth.filter import CandidateFilter
-from synth.grammar import search_grammar
+from synth.grammar import SearchGrammar, search_grammar
 from synth.matcher import Matcher
 from synth.pool import SerialPool, make_pool
 from synth.protocol import GameFactory, SpecLike
@@ -227,13 +227,118 @@ def _best_from(d: dict | None) -> Best | None:
     return Best(**d)
 
 
+def bounded_grammar(spec: SpecLike, config: SearchConfig) -> SearchGrammar:
+    """The game's search grammar with the config's size bounds."""
+    g = search_grammar(spec)
+    return replace(g, min_length=config.min_size or g.min_length, max_length=config.max_size or g.max_length)
+
+
+class CandidateSource(Protocol):
+    """Where a search's candidates come from: the plain enumeration
+    (`Enumeration`), a sketch's completions (`synth.sketch.SketchSource`),
+    an auto sketch's phases (`synth.autosketch.AutoSketchSource`). The
+    search (one scheduler: the pool, early stops, settling, checkpoints,
+    records) asks it for the stream and these few facts."""
+    grammar: SearchGrammar                 # its bounds are the search's (thresholds, by_length)
+    matcher: Matcher                       # the enumeration's (counts in the records)
+    store: Store
+    filter: CandidateFilter
+    bounded: bool                          # no candidate is longer than grammar.max_length
+
+    def candidates(self, run: Search) -> Iterator[tuple[int, str, int]]:
+        """(index, program, size) in stream order, from index 0; the first
+        run.skip were settled before a resume (count them, do not yield them)."""
+        ...
+
+    def identity(self) -> dict:
+        """What a resumed search must share with the one it continues (kept
+        in the checkpoint)."""
+        ...
+
+    def fields(self, event: str, run: Search) -> dict:
+        """Extra fields of a record."""
+        ...
+
+    def origin(self, index: int) -> str:
+        """What made the candidate at `index` (a discovery's `source`)."""
+        ...
+
+    def result(self, run: Search, res: SearchResult) -> Any:
+        """The search's result as this source's callers read it."""
+        ...
+
+
+class Enumeration:
+    """The plain candidate source: the grammar's programs bottom-up (the
+    original's BottomUp), through the antipatterns and the whole-policy
+    filters."""
+    bounded = True
+
+    def __init__(self, spec: SpecLike, config: SearchConfig, grammar: SearchGrammar | None = None,
+                 rules: SearchGrammar | None = None):
+        """`grammar`: what is enumerated (default: the game's, with the
+        config's bounds); `rules`: the grammar the antipatterns see (default:
+        the same)."""
+        g = bounded_grammar(spec, config) if grammar is None else grammar
+        self.grammar = g
+        self.matcher = Matcher(g if rules is None else rules, disabled=config.disabled, ours=config.ours,
+                               enabled=config.antipatterns)
+        self.store = Store(g, self.matcher, max_length=g.max_length)
+        self.filter = CandidateFilter(g)
+
+    def candidates(self, run: Search) -> Iterator[tuple[int, str, int]]:
+        return self.stream(run.skip, run.c)
+
+    def stream(self, skip: int, c: dict) -> Iterator[tuple[int, str, int]]:
+        """The candidates from index 0, the first `skip` counted and not
+        yielded; the enumeration's and the filters' time added to `c`."""
+        st, filt = self.store, self.filter
+        clock = time.perf_counter
+        index = 0
+        t = clock()
+        for i in st.actions():
+            t2 = clock()
+            ok = filt.reject(st, i) is None
+            t3 = clock()
+            c["filter_s"] += t3 - t2
+            if ok and index < skip:            # settled before the resume
+                index += 1
+                c["enum_s"] += t2 - t + clock() - t3
+                t = clock()
+                continue
+            if ok:
+                item = (index, st.text(i), st.length[i])
+                index += 1
+                c["enum_s"] += t2 - t + clock() - t3
+                yield item
+                t = clock()
+            else:
+                c["enum_s"] += t2 - t
+                t = t3
+        c["enum_s"] += clock() - t
+
+    def identity(self) -> dict:
+        return {}
+
+    def fields(self, event: str, run: Search) -> dict:
+        return {}
+
+    def origin(self, index: int) -> str:
+        return "search"
+
+    def result(self, run: Search, res: SearchResult) -> Any:
+        return res
+
+
 class Search:
     def __init__(self, spec: SpecLike, config: SearchConfig, on_record: Callable[[dict], None] | None = None,
                  game_factory: GameFactory | None = None, checkpoint: str | Path | None = None,
-                 resume: dict | None = None):
+                 resume: dict | None = None, source: CandidateSource | None = None):
         """`checkpoint`: a path (state.json) rewritten atomically as candidates
         settle, every CHECKPOINT_EVERY seconds, on each discovery and at the
-        end; `resume`: such a checkpoint (`load_state`) to go on from."""
+        end; `resume`: such a checkpoint (`load_state`) to go on from;
+        `source`: where the candidates come from (default: the plain
+        enumeration, `Enumeration`)."""
         config.check()
         if game_factory is None:
             raise ValueError("a search needs a game_factory (synth imports no engine: "
@@ -244,15 +349,10 @@ class Search:
         self.cfg = config
         self.on_record = on_record or (lambda rec: None)
         self.game_factory = game_factory
-        g = search_grammar(spec)
-        g = replace(g, min_length=config.min_size or g.min_length,
-                    max_length=config.max_size or g.max_length)
+        self.source: CandidateSource = Enumeration(spec, config) if source is None else source
+        g = self.source.grammar
         if g.max_length is None and config.minutes is None and config.max_candidates is None:
             raise ValueError("a search needs an end: a time budget, a size bound or a candidate count")
-        self.grammar = g
-        self.matcher = Matcher(g, disabled=config.disabled, ours=config.ours, enabled=config.antipatterns)
-        self.store = Store(g, self.matcher, max_length=g.max_length)
-        self.filter = CandidateFilter(g)
         seeds = list(spec.seeds)
         check_seed_count(spec, config.seeds)
         self.seeds = seeds[: config.seeds] if config.seeds else seeds
@@ -294,6 +394,23 @@ class Search:
         if resume is not None:
             self._check_resume(resume)
 
+    # the source's enumeration: what the records and the result report
+    @property
+    def grammar(self) -> SearchGrammar:
+        return self.source.grammar
+
+    @property
+    def matcher(self) -> Matcher:
+        return self.source.matcher
+
+    @property
+    def store(self) -> Store:
+        return self.source.store
+
+    @property
+    def filter(self) -> CandidateFilter:
+        return self.source.filter
+
     # --- checkpoints ------------------------------------------------------------------
     def _check_resume(self, state: dict):
         if state.get("game") != self.spec.name:
@@ -307,6 +424,10 @@ class Search:
                 a = tuple(a)
             if a != b:
                 raise ResumeError(f"--resume: {k} is {b!r} but the checkpoint's search had {a!r}")
+        for k, v in self.source.identity().items():
+            if state.get(k) != v:
+                raise ResumeError(f"--resume: the {k.replace('_', ' ')} is {v!r} but the checkpoint's "
+                                  f"search had {state.get(k)!r}")
 
     def _restore(self, state: dict):
         self.skip = self.next_settle = int(state["settled"])
@@ -343,6 +464,7 @@ class Search:
             "restarts": self.restarts,
             "seed_stats": {str(s): [float(self.stats.mean[s]), self.stats.tests[s]] for s in self.seeds},
             "final": final, "stopped": self.stop_reason if final else None,
+            **self.source.identity(),
         })
 
     def _save(self, final: bool = False, force: bool = False):
@@ -394,35 +516,12 @@ class Search:
         }
 
     def _emit(self, event: str, **extra):
-        self.on_record(_finite({"event": event, **self.snapshot(), **extra}))
+        self.on_record(_finite({"event": event, **self.snapshot(), **extra, **self.source.fields(event, self)}))
 
     # --- candidates -----------------------------------------------------------------
     def _stream(self):
-        """(index, program, size) of the candidates, in enumeration order."""
-        st, filt, c = self.store, self.filter, self.c
-        clock = time.perf_counter
-        index = 0
-        t = clock()
-        for i in st.actions():
-            t2 = clock()
-            ok = filt.reject(st, i) is None
-            t3 = clock()
-            c["filter_s"] += t3 - t2
-            if ok and index < self.skip:       # settled before the resume
-                index += 1
-                c["enum_s"] += t2 - t + clock() - t3
-                t = clock()
-                continue
-            if ok:
-                item = (index, st.text(i), st.length[i])
-                index += 1
-                c["enum_s"] += t2 - t + clock() - t3
-                yield item
-                t = clock()
-            else:
-                c["enum_s"] += t2 - t
-                t = t3
-        c["enum_s"] += clock() - t
+        """(index, program, size) of the candidates, in stream order (the source's)."""
+        return self.source.candidates(self)
 
     def _pull(self, block: float | None = None):
         """The next candidate, or None (none now, or none left: see `exhausted`)."""
@@ -564,7 +663,8 @@ class Search:
                 t = b.score
             if t is None or cand.low > t:
                 found = Best(cand.program, cand.low, cand.size, cand.index,
-                             {str(s): cand.scores[s] for s in self.seeds}, cand.index + 1)
+                             {str(s): cand.scores[s] for s in self.seeds}, cand.index + 1,
+                             self.source.origin(cand.index))
                 self.discoveries.append(found)
                 found_any = True
                 if self.best is None or found.score > self.best.score:
@@ -601,9 +701,10 @@ class Search:
         self.baseline = Best(text, min(scores.values()), length, BASELINE,
                              {str(s): scores[s] for s in self.seeds}, 0, "baseline")
         bound = self.grammar.max_length
-        if bound is None or length <= bound:
+        if bound is None or length <= bound or not self.source.bounded:
             # the best of every length from its own; one longer than the bound
             # is in no bestPolicies entry: neither a threshold nor the best
+            # (unless the source's candidates may be longer than the bound too)
             self.best = self.baseline
         self._emit("baseline", program=text, score=self.baseline.score, length=length,
                    scores=self.baseline.scores)
@@ -629,7 +730,9 @@ class Search:
         return got
 
     # --- the loop -----------------------------------------------------------------
-    def run(self) -> SearchResult:
+    def run(self) -> Any:
+        """Search to the end; the source's result (`CandidateSource.result`: a
+        SearchResult for the plain enumeration)."""
         cfg = self.cfg
         self.t0 = time.perf_counter()
         # a resumed search's --minutes is this run's budget
@@ -728,7 +831,7 @@ class Search:
         self._emit("end", stopped=self.stop_reason, heldout=heldout, eval=evals,
                    discoveries=len(self.discoveries),
                    timing={k: round(self.c[k], 4) for k in timing})
-        return result
+        return self.source.result(self, result)
 
     def _notes(self, pool):
         """The pool's reports (a worker died and was replaced): one record each."""
@@ -741,11 +844,16 @@ class Search:
         """The original's bestPolicies: for each l up to the bound (or, short of
         it, the length reached) the best policy of length <= l: the baseline
         from its own length on, a discovery from its own, the higher
-        min-score winning, the earlier on ties (the baseline first)."""
-        top = max([self.frontier] + [d.size for d in self.discoveries])
+        min-score winning, the earlier on ties (the baseline first). A source
+        whose candidates are not bounded by the grammar's length goes up to the
+        largest found."""
         bound = self.grammar.max_length
-        if bound is not None and (self.stop_reason == "exhausted" or top > bound):
-            top = bound
+        if self.source.bounded:
+            top = max([self.frontier] + [d.size for d in self.discoveries])
+            if bound is not None and (self.stop_reason == "exhausted" or top > bound):
+                top = bound
+        else:
+            top = max([d.size for d in self.discoveries] + [self.baseline.size if self.baseline else 0])
         out = []
         for n in range(1, top + 1):
             best = None
@@ -771,5 +879,5 @@ def search(spec: SpecLike, config: SearchConfig, on_record=None, game_factory: G
     return Search(spec, config, on_record, game_factory, checkpoint, resume).run()
 
 
-__all__ = ["BASELINE", "Best", "HELDOUT", "RESUME_KEYS", "ResumeError", "Search", "SearchConfig", "check_seed_count",
-           "SearchResult", "load_state", "search"]
+__all__ = ["BASELINE", "Best", "CandidateSource", "Enumeration", "HELDOUT", "RESUME_KEYS", "ResumeError", "Search",
+           "SearchConfig", "SearchResult", "bounded_grammar", "check_seed_count", "load_state", "search"]

@@ -41,11 +41,9 @@ from dsl.grammar import HOLE
 from dsl.syntax import Node, parse, to_text
 from dsl.typecheck import analyse, check
 from dsl.types import Type
-from synth.enumerate import Store
-from synth.filter import CandidateFilter
 from synth.grammar import SearchGrammar, search_grammar
-from synth.matcher import Matcher, _tree
-from synth.search import Best, ResumeError, Search, SearchConfig, SearchResult, _finite
+from synth.matcher import _tree
+from synth.search import Best, Enumeration, Search, SearchConfig, SearchResult, _finite, bounded_grammar
 from synth.protocol import GameFactory, SpecLike
 
 SUB = "SUB"
@@ -204,61 +202,50 @@ class SketchResult:
         return _finite(d)
 
 
-class SketchSearch(Search):
-    """`Search` over the completions of a sketch (see the module doc)."""
+class SketchSource(Enumeration):
+    """A sketch's completions as a search's candidate source (see the module
+    doc): the hole type's fragments, each filled into the sketch, the
+    whole-policy filters applied to the completed program. `config` is the
+    search's (its max_size bounds the fragment)."""
 
-    def __init__(self, spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=(),
-                 on_record=None, game_factory: GameFactory | None = None,
-                 checkpoint=None, resume: dict | None = None):
+    def __init__(self, spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=()):
         base = search_grammar(spec)
         sk = parse_sketch(sketch_text, spec, base)
-        config = replace(config, baseline=False, heldout=False,
-                         max_size=config.max_size or DEFAULT_MAX_SIZE)
-        # what a resumed sketch search must share with the one it continues
-        # (set before Search.__init__, which checks a resume)
-        self._identity = {"sketch": to_text(sk.node),
-                          "sketch_antipatterns": sorted(to_text(n) for n in parse_antipatterns(antipatterns, base))}
-        super().__init__(spec, config, on_record, game_factory, checkpoint, resume)
         local = parse_antipatterns(antipatterns, base)
         # the rules see the game's grammar (an *action* with a free #0 is no
         # program); the store builds the hole's type
-        rules_g = replace(self.grammar, min_length=1, patterns=tuple(base.patterns) + local)
-        g = replace(rules_g, goal=sk.type)
+        rules_g = replace(bounded_grammar(spec, config), min_length=1, patterns=tuple(base.patterns) + local)
+        super().__init__(spec, config, grammar=replace(rules_g, goal=sk.type), rules=rules_g)
         self.sk = sk
         self.local = [to_text(n) for n in local]
-        self.grammar = g
-        self.matcher = Matcher(rules_g, disabled=config.disabled, ours=config.ours,
-                               enabled=config.antipatterns)
-        self.store = Store(g, self.matcher, max_length=g.max_length)
-        self.filter = CandidateFilter(g)
         self.env = _env(spec).replace(holes=False)
         # the entries the fixed part of the sketch contains, as the store's mask bits
         mask = 0
         for n in sk.node.walk():
-            k = g.key_of(n.op) if n.op != HOLE else None
+            k = self.grammar.key_of(n.op) if n.op != HOLE else None
             if k is not None:
-                mask |= 1 << g.index[k]
+                mask |= 1 << self.grammar.index[k]
         self.fixed_mask = mask
 
-    def state(self, final: bool = False) -> dict:
-        return {**super().state(final), **self._identity}
+    @staticmethod
+    def configure(config: SearchConfig) -> SearchConfig:
+        """The search's config for a sketch: no baseline (the original's sketch
+        mode), no held-out seeds, the fragment bound defaulting to the original's."""
+        return replace(config, baseline=False, heldout=False, max_size=config.max_size or DEFAULT_MAX_SIZE)
 
-    def _check_resume(self, state: dict):
-        super()._check_resume(state)
-        for k, v in self._identity.items():
-            if state.get(k) != v:
-                raise ResumeError(f"--resume: the {k.replace('_', ' ')} is {v!r} but the checkpoint's "
-                                  f"search had {state.get(k)!r}")
+    def identity(self) -> dict:
+        # what a resumed sketch search must share with the one it continues
+        return {"sketch": to_text(self.sk.node), "sketch_antipatterns": sorted(self.local)}
 
-    def _emit(self, event: str, **extra):
-        if event == "start":
-            extra.update(sketch=to_text(self.sk.node), hole=str(self.sk.type), binder=self.sk.binder,
-                         sketch_antipatterns=self.local)
-        super()._emit(event, **extra)
+    def fields(self, event: str, run: Search) -> dict:
+        if event != "start":
+            return {}
+        return {"sketch": to_text(self.sk.node), "hole": str(self.sk.type), "binder": self.sk.binder,
+                "sketch_antipatterns": self.local}
 
-    def _stream(self):
+    def stream(self, skip: int, c: dict):
         """(index, completed program, fragment size), in the fragments' enumeration order."""
-        st, filt, c, sk = self.store, self.filter, self.c, self.sk
+        st, filt, sk = self.store, self.filter, self.sk
         clock = time.perf_counter
         view = _View()
         index = 0
@@ -279,7 +266,7 @@ class SketchSearch(Search):
                     ok = False
             t3 = clock()
             c["filter_s"] += t3 - t2
-            if ok and index < self.skip:       # settled before the resume
+            if ok and index < skip:            # settled before the resume
                 index += 1
                 c["enum_s"] += t2 - t + clock() - t3
                 t = clock()
@@ -295,8 +282,7 @@ class SketchSearch(Search):
                 t = t3
         c["enum_s"] += clock() - t
 
-    def run(self) -> SketchResult:  # type: ignore[override]
-        res = super().run()
+    def result(self, run: Search, res: SearchResult) -> SketchResult:
         scores = {d.index: d.scores for d in res.discoveries}
         by_size = []
         for row in res.by_length:
@@ -306,16 +292,24 @@ class SketchSearch(Search):
                             "fragment_size": row["size"], "policy": row["program"],
                             "policy_size": program.size, "score": row["score"],
                             "scores": scores.get(row["index"], {})})
-        return SketchResult(self.spec.name, to_text(self.sk.node), str(self.sk.type), self.sk.binder,
+        return SketchResult(run.spec.name, to_text(self.sk.node), str(self.sk.type), self.sk.binder,
                             int(self.grammar.max_length or 0), self.local, by_size, res.counters["tested"],
                             res, res.best, res.elapsed, res.stopped)
+
+
+def sketch_search(spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=(), on_record=None,
+                  game_factory: GameFactory | None = None, checkpoint=None, resume: dict | None = None) -> Search:
+    """A `Search` over a sketch's completions (`SketchSource`); its `run()`
+    gives a `SketchResult`."""
+    source = SketchSource(spec, sketch_text, config, antipatterns)
+    return Search(spec, SketchSource.configure(config), on_record, game_factory, checkpoint, resume, source=source)
 
 
 def sketch(spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=(), on_record=None,
            game_factory: GameFactory | None = None) -> SketchResult:
     """Run one sketch search (see the module doc)."""
-    return SketchSearch(spec, sketch_text, config, antipatterns, on_record, game_factory).run()
+    return sketch_search(spec, sketch_text, config, antipatterns, on_record, game_factory).run()
 
 
-__all__ = ["DEFAULT_MAX_SIZE", "SUB", "Sketch", "SketchError", "SketchResult", "SketchSearch", "fill",
-           "fragment_of", "parse_antipatterns", "parse_sketch", "sketch"]
+__all__ = ["DEFAULT_MAX_SIZE", "SUB", "Sketch", "SketchError", "SketchResult", "SketchSource", "fill",
+           "fragment_of", "parse_antipatterns", "parse_sketch", "sketch", "sketch_search"]

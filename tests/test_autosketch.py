@@ -12,7 +12,7 @@ from beyond_grid.engines import game_from_source
 from beyond_grid.registry import load_game_spec
 from beyond_grid_cli.main import main
 from dsl.syntax import parse, to_text
-from synth.autosketch import AutoConfig, AutoSketch, punch, sketches_of
+from synth.autosketch import AutoConfig, auto_sketch_search, punch, sketches_of
 from synth.search import SearchConfig
 from synth.grammar import search_grammar
 from synth.sketch import _env, fill, fragment_of, parse_sketch
@@ -29,7 +29,7 @@ def spec():
 
 def run(spec, **kw):
     recs: list[dict] = []
-    s = AutoSketch(spec, SearchConfig(seeds=2, workers=0, heldout=False), AutoConfig(**{**AUTO, **kw}),
+    s = auto_sketch_search(spec, SearchConfig(seeds=2, workers=0, heldout=False), AutoConfig(**{**AUTO, **kw}),
                    recs.append, game_from_source)
     return s.run(), recs
 
@@ -42,11 +42,11 @@ def first(spec):
 def test_no_fragment_is_a_constant_condition(spec):
     # a bool hole filled with true or false would leave a dead branch in the program
     from synth.autosketch import CONSTANT_CONDITIONS
-    from synth.sketch import SketchSearch
+    from synth.sketch import sketch_search
     sk = "(if HOLE:bool (goto button) (goto cheese))"
     cfg = SearchConfig(seeds=1, workers=0, heldout=False, max_size=1)
-    free = SketchSearch(spec, sk, cfg, (), None, game_from_source).run()
-    kept = SketchSearch(spec, sk, cfg, CONSTANT_CONDITIONS, None, game_from_source).run()
+    free = sketch_search(spec, sk, cfg, (), None, game_from_source).run()
+    kept = sketch_search(spec, sk, cfg, CONSTANT_CONDITIONS, None, game_from_source).run()
     assert kept.tested == free.tested - 2 >= 1          # n alone; without the rule also true and false
     assert all(r["fragment"] not in ("true", "false") for r in kept.by_size)
 

@@ -15,7 +15,7 @@ from dsl.grammar import HOLE
 from dsl.syntax import Node, parse
 from dsl.types import Type
 from synth.search import SearchConfig
-from synth.sketch import SketchError, SketchSearch, fill, parse_sketch, sketch
+from synth.sketch import SketchError, fill, parse_sketch, sketch, sketch_search
 
 GAME = "ButtonCheese"
 ROOT = "(if (< constant (distance self cheese)) HOLE (goto cheese))"
@@ -35,8 +35,8 @@ def game(spec):
 
 
 def stream(spec, text, max_size, antipatterns=()):
-    s = SketchSearch(spec, text, SearchConfig(max_size=max_size, seeds=2, workers=0), antipatterns,
-                     None, game_from_source)
+    s = sketch_search(spec, text, SearchConfig(max_size=max_size, seeds=2, workers=0), antipatterns,
+                      None, game_from_source)
     return s, [(p, n) for _, p, n in s._stream()]
 
 
@@ -84,14 +84,14 @@ def test_every_occurrence_gets_the_same_fragment(spec):
     s, got = stream(spec, TWICE, 4)
     assert got
     for program, n in got:
-        fills = hole_fills(s.sk.node, parse(program))
+        fills = hole_fills(s.source.sk.node, parse(program))
         assert len(fills) == 2 and fills[0] == fills[1] and fills[0].size == n
-        assert fill(s.sk.node, fills[0]) == parse(program)
+        assert fill(s.source.sk.node, fills[0]) == parse(program)
 
 
 def test_hash0_only_under_a_binder(spec, game):
     s, got = stream(spec, BINDER, 3)
-    frags = [hole_fills(s.sk.node, parse(p))[0] for p, _ in got]
+    frags = [hole_fills(s.source.sk.node, parse(p))[0] for p, _ in got]
     assert parse("#0") in frags
     # every completion the DSL accepts: maxDirection's body depends on #0
     assert s.filter.counts.get("ill-typed", 0) > 0
@@ -181,13 +181,13 @@ def _outcome(res):
 def test_an_interrupted_sketch_search_resumes_to_the_same_result(spec, tmp_path):
     from synth.search import ResumeError, load_state
     cfg = SearchConfig(max_size=5, seeds=2, workers=0)
-    whole = SketchSearch(spec, BINDER, cfg, (), None, game_from_source).run()
+    whole = sketch_search(spec, BINDER, cfg, (), None, game_from_source).run()
     cp = tmp_path / "state.json"
-    first = SketchSearch(spec, BINDER, cfg, (), _CtrlC(2), game_from_source, checkpoint=cp).run()
+    first = sketch_search(spec, BINDER, cfg, (), _CtrlC(2), game_from_source, checkpoint=cp).run()
     assert first.stopped == "interrupted"
     state = load_state(cp)
     assert 0 < state["settled"] < whole.tested and state["sketch"]
-    res = SketchSearch(spec, BINDER, cfg, (), None, game_from_source, checkpoint=cp, resume=state).run()
+    res = sketch_search(spec, BINDER, cfg, (), None, game_from_source, checkpoint=cp, resume=state).run()
     assert _outcome(res) == _outcome(whole)
     with pytest.raises(ResumeError, match="sketch"):
-        SketchSearch(spec, TWICE, cfg, (), None, game_from_source, checkpoint=cp, resume=load_state(cp))
+        sketch_search(spec, TWICE, cfg, (), None, game_from_source, checkpoint=cp, resume=load_state(cp))
