@@ -36,3 +36,17 @@ def test_the_recorded_scores_cover_every_seed():
         spec = load_game_spec(name)
         assert data["seeds"] == list(spec.seeds), name
         assert all(len(data[k]) == len(spec.seeds) for k in KINDS), name
+
+
+def test_the_file_policies_table_is_its_data():
+    """docs/fidelity.md's file-policies table is the one tests/data/file_policies.json makes
+    (python -m experiments.file_policies writes both), and it names every file policy."""
+    from beyond_grid.registry import game_names, load_game_spec
+    from experiments import file_policies as fp
+    data = json.loads(fp.DATA.read_text(encoding="utf-8"))
+    text = fp.FIDELITY.read_text(encoding="utf-8")
+    shown = text.split(fp.START, 1)[1].split(fp.END, 1)[0].strip()
+    assert shown == fp.table(data)
+    for name in game_names():
+        names = [w for w in load_game_spec(name).policy_names() if w.startswith("original")]
+        assert sorted(data[name]) == sorted(names), name
