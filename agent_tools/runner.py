@@ -21,8 +21,8 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
-from agent_tools.session import MODES, SessionError, canonical_mode, summarize
 from agent_tools.session import MODE_TOOLS as _SESSION_TOOLS
+from agent_tools.session import MODES, SessionError, canonical_mode, summarize
 from agent_tools.tool import RpcError, Tool, _clean
 
 MODE_TOOLS = {**_SESSION_TOOLS, "sketch": _SESSION_TOOLS["sketching"]}   # sketch: sketching's alias
@@ -204,7 +204,7 @@ class AgentRun:
         from agent_tools.prompts import system_prompt
         try:
             os.makedirs(self.out, exist_ok=True)
-            self._log = open(os.path.join(self.out, "log.jsonl"), "w", encoding="utf-8")
+            self._log = open(os.path.join(self.out, "log.jsonl"), "w", encoding="utf-8")  # noqa: SIM115 (open for the run)
         except OSError as exc:
             raise AgentError(f"--out {self.out}: cannot write: {exc.strerror or exc}") from None
         self.start = time.monotonic()

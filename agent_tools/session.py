@@ -88,7 +88,7 @@ class Session:
     # --- making and reading ------------------------------------------------------
     @classmethod
     def create(cls, folder: str | Path, game: str, mode: str, minutes: float, seeds: int | None = None,
-               tool: Tool | None = None) -> "Session":
+               tool: Tool | None = None) -> Session:
         """A new session (an old one in the folder is replaced); its clock starts now."""
         mode = canonical_mode(mode)
         if not minutes > 0:
@@ -118,7 +118,7 @@ class Session:
         return cls(folder, info, tool)
 
     @classmethod
-    def open(cls, folder: str | Path, tool: Tool | None = None) -> "Session":
+    def open(cls, folder: str | Path, tool: Tool | None = None) -> Session:
         path = Path(folder) / SESSION_FILE
         try:
             info = json.loads(path.read_text(encoding="utf-8"))

@@ -270,7 +270,7 @@ def _error(rid, code: int, message: str) -> dict:
     return {"jsonrpc": "2.0", "error": {"code": code, "message": message}, "id": rid}
 
 
-def serve(stdin=None, stdout=None, tool: "Tool | None" = None) -> int:
+def serve(stdin=None, stdout=None, tool: Tool | None = None) -> int:
     """Answer requests from `stdin` (default: the process's) until it ends.
     With the process's stdout, file descriptor 1 is pointed at stderr while
     serving, so that nothing but responses reaches the protocol. `tool`: a

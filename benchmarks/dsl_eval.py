@@ -45,8 +45,18 @@ from benchmarks.rollout import close_quietly, ray_clock  # noqa: E402
 from beyond_grid.engine import Game, Sim  # noqa: E402
 from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.registry import load_game_spec  # noqa: E402
-from dsl.grammar import (CONSTANT, COINCIDENT, DIRECTION_ORDER, DIRECTION_STEP, GAP_ANGLE,  # noqa: E402
-                         MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
+from dsl.grammar import (  # noqa: E402
+    COINCIDENT,
+    CONSTANT,
+    DIRECTION_ORDER,
+    DIRECTION_STEP,
+    GAP_ANGLE,
+    MAX_DIRECTION_START,
+    NEAR_DISTANCE,
+    NUM_RAYS,
+    TURN_RADIUS,
+    ZERO_SQ,
+)
 
 NAN = float("nan")
 INF = float("inf")

@@ -24,11 +24,11 @@ from numba import njit
 
 from beyond_grid import movement as mv
 from beyond_grid.engines import load_game
-from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP
 from beyond_grid.native import geometry as G
 from beyond_grid.native.geometry import NativeWorld, ensure_compiled
 from beyond_grid.registry import game_names
 from beyond_grid.world import World
+from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP
 
 
 def _per_call_us(fn, args, repeats=3):

@@ -35,10 +35,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.search import baseline_scores, run_config  # noqa: E402
 from beyond_grid.engine import Episode  # noqa: E402
 from beyond_grid.engines import game_from_source  # noqa: E402
 from beyond_grid.registry import game_names, load_game_spec  # noqa: E402
-from benchmarks.search import baseline_scores, run_config  # noqa: E402
 from synth.search import search  # noqa: E402
 
 PAPER_TESTS_PER_CORE_S = 1.99e6 / (20 * 60 * 12)

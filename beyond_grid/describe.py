@@ -4,10 +4,10 @@ derived from the spec itself (and the start state the engine builds from
 it), so it cannot drift from what the engine does."""
 from __future__ import annotations
 
+from beyond_grid.spec import GameSpec, TemplateSpec
 from dsl import pretty
 from dsl.grammar import MOVE_PER_FRAME as UNITS_PER_FRAME
 from dsl.grammar import TURN_PER_FRAME
-from beyond_grid.spec import GameSpec, TemplateSpec
 
 FPS = 60                 # the original's display rate; one tick per frame
 

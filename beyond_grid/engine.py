@@ -39,23 +39,24 @@ from __future__ import annotations
 
 import math
 import pickle
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Mapping, cast
+from typing import Any, cast
 
 import numpy as np
 
 import dsl
+from beyond_grid import level as lvl
+from beyond_grid import movement as mv
+from beyond_grid.rng import PCG32
+from beyond_grid.state import State
+from beyond_grid.world import MAXT, World
 from dsl import Env
 from dsl.branches import probe_for
 from dsl.errors import DslError
 from dsl.grammar import CLOSEST_START, MOVE_PER_FRAME, TURN_PER_FRAME
 from dsl.runtime import NONE, PASS
 from dsl.types import Type
-from beyond_grid import movement as mv
-from beyond_grid import level as lvl
-from beyond_grid.rng import PCG32
-from beyond_grid.state import State
-from beyond_grid.world import MAXT, World
 
 THROW_SPEED = 0.2           # State.Throw's STRENGTH, units per frame
 THROW_STUN = 15             # frames a thrower is stunned
@@ -179,7 +180,7 @@ class Sim:
     arrays are therefore complete; a program that changes a live state's
     arrays directly must call `reload()` before the next step."""
 
-    def __init__(self, game: "Game", state: State, policy: Callable | None = None, trace=None,
+    def __init__(self, game: Game, state: State, policy: Callable | None = None, trace=None,
                  scripts: Mapping[int, Callable] | None = None):
         self.game = game
         self.overrides = dict(scripts) if scripts else {}
@@ -531,7 +532,7 @@ class Sim:
         eq = self.EQ[o]
         best = NONE
         for j in self._objs:
-            if j == o or j == eq:
+            if j == o or j == eq:  # noqa: SIM109 (the frame loop: no tuple per object)
                 continue
             B = T[TPL[j]]
             if B.box:
@@ -1211,7 +1212,7 @@ class Episode:
     """One rollout: `.step()`, `.run(stop=None) -> score`, `.score`, `.frame`,
     `.frames_limit`, `.done`, `.state` (the live state: copy it to branch)."""
 
-    def __init__(self, game: "Game", state: State, policy=None, trace=None, frames: int | None = None,
+    def __init__(self, game: Game, state: State, policy=None, trace=None, frames: int | None = None,
                  scripts: Mapping[int, Callable] | None = None):
         self.game = game
         self.frames_limit = int(game.spec.frames if frames is None else frames)
@@ -1272,7 +1273,7 @@ class Episode:
                 break
         return s.score
 
-    def copy(self) -> "Episode":
+    def copy(self) -> Episode:
         """An independent episode from the same point."""
         e = Episode.__new__(Episode)
         e.game = self.game

@@ -14,8 +14,8 @@ second engine comes in behind this one seam.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from beyond_grid.protocol import GameEngine
 from beyond_grid.registry import load_game_spec

@@ -36,9 +36,9 @@ inside the tile), with its draws and its float32 arithmetic.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Iterable, Sequence
+from functools import cache
 
 import numpy as np
 
@@ -101,7 +101,7 @@ def _reflected(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a[:, :, ::-1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def symmetries(pattern: str, replacement: str) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     """The rule's distinct square symmetries, in the original's order:
     e, b, a, ba, a2, ba2, a3, ba3 (a = quarter turn, b = mirror), duplicates dropped."""
@@ -318,7 +318,7 @@ def random_tile(solid: np.ndarray, occupied: Iterable[int], gen: rng.PCG32) -> i
             return int(r)
     result, count = None, 0
     for i in np.flatnonzero(~taken):
-        count += 1
+        count += 1               # noqa: SIM113 (reservoir sampling: the count drawn against)
         if gen.next_int(count) == 0:
             result = int(i)
     return result

@@ -81,7 +81,7 @@ class _Node:
     end_frame: int
     nbytes: int
 
-    def __init__(self, start: int, parent: "_Node | None"):
+    def __init__(self, start: int, parent: _Node | None):
         self.start = start
         self.parent = parent
         self.children: dict[int, list[_Node]] = {}
@@ -236,7 +236,7 @@ class _Replay(Sim):
 class _Frames:
     """dsl.frames.Frames over one chunk of a node's calls."""
 
-    def __init__(self, memo: "_SeedMemo", node: _Node, c: int):
+    def __init__(self, memo: _SeedMemo, node: _Node, c: int):
         a, b = _chunk(c)
         b = min(node.n, b)
         self.memo = memo
@@ -260,7 +260,7 @@ class _Frames:
 
 
 class _SeedMemo:
-    def __init__(self, owner: "TrajectoryMemo", seed: int):
+    def __init__(self, owner: TrajectoryMemo, seed: int):
         self.owner = owner
         self.seed = seed
         self.game = owner.game

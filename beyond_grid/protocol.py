@@ -8,7 +8,8 @@ objects is `synth.protocol`.
 """
 from __future__ import annotations
 
-from typing import Any, Callable, Iterable, Mapping, Protocol, runtime_checkable
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, Protocol, runtime_checkable
 
 from beyond_grid.spec import GameSpec
 

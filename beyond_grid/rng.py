@@ -61,13 +61,13 @@ class PCG32:
         self.next_uint()
 
     @classmethod
-    def from_state(cls, state: int, inc: int) -> "PCG32":
+    def from_state(cls, state: int, inc: int) -> PCG32:
         g = cls.__new__(cls)
         g.state = state
         g.inc = inc | 1
         return g
 
-    def copy(self) -> "PCG32":
+    def copy(self) -> PCG32:
         g = PCG32.__new__(PCG32)
         g.state = self.state
         g.inc = self.inc

@@ -10,13 +10,13 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, NoReturn
 
+from beyond_grid.specio import SpecError
 from dsl import DslError, Env, Node, Type
 from dsl import check as dsl_check
 from dsl import parse as dsl_parse
-from dsl.grammar import RULES
 from dsl.errors import not_utf8
+from dsl.grammar import RULES
 from dsl.types import SENSOR_TYPES, parse_type
-from beyond_grid.specio import SpecError
 
 SHAPES = ("sphere", "cylinder", "capsule", "cuboid")
 
@@ -129,7 +129,7 @@ class LevelRule:
     op: str
     rules: tuple[tuple[str, str], ...] = ()
     count: int = 1
-    body: tuple["LevelRule", ...] = ()
+    body: tuple[LevelRule, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -8,9 +8,9 @@ message such as ``chase.yaml: objects[2].shape: unknown shape 'cone'
 from __future__ import annotations
 
 import builtins
-from typing import Any, Iterable
-
 import re
+from collections.abc import Iterable
+from typing import Any
 
 import yaml
 
@@ -125,7 +125,7 @@ class Field:
         where = f"{self.path}: " if self.path else ""
         raise SpecError(f"{self.file}: {where}{message}")
 
-    def child(self, key: str | int, value: Any) -> "Field":
+    def child(self, key: str | int, value: Any) -> Field:
         if isinstance(key, int):
             path = f"{self.path}[{key}]"
         else:
@@ -149,7 +149,7 @@ class Field:
     def has(self, key: str) -> bool:
         return isinstance(self.value, dict) and key in self.value
 
-    def get(self, key: str, default: Any = _MISSING) -> "Field":
+    def get(self, key: str, default: Any = _MISSING) -> Field:
         self.mapping()
         if key not in self.value:
             if default is _MISSING:
@@ -157,17 +157,17 @@ class Field:
             return self.child(key, default)
         return self.child(key, self.value[key])
 
-    def items(self) -> list[tuple[str, "Field"]]:
+    def items(self) -> list[tuple[str, Field]]:
         return [(str(k), self.child(str(k), v)) for k, v in self.mapping().items()]
 
-    def list(self, min_len: int = 0) -> list["Field"]:
+    def list(self, min_len: int = 0) -> list[Field]:
         if not isinstance(self.value, list):
             self.fail(f"expected a list, got {_kind(self.value)}")
         if len(self.value) < min_len:
             self.fail(f"expected at least {min_len} item(s)")
         return [self.child(i, v) for i, v in enumerate(self.value)]
 
-    def list_or_one(self) -> builtins.list["Field"]:
+    def list_or_one(self) -> builtins.list[Field]:
         return self.list() if isinstance(self.value, list) else [self]
 
     # --- scalars -----------------------------------------------------------

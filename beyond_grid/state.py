@@ -97,7 +97,7 @@ class State:
         """The existing objects, in index order."""
         return [int(i) for i in np.flatnonzero(self.alive[:self.n])]
 
-    def copy(self) -> "State":
+    def copy(self) -> State:
         s = State.__new__(State)
         s.seed = self.seed
         s.frame = self.frame
@@ -124,7 +124,7 @@ class State:
                 ("alive", "tpl", "x", "y", "z", "hx", "hy", "vx", "vy", "vz", "hp", "stun",
                  "holder", "equipped")}
 
-    def same_as(self, other: "State") -> bool:
+    def same_as(self, other: State) -> bool:
         """Whether two states are identical (arrays, storage, counters)."""
         if (self.frame, self.score, self.n, self.pending, self.rng) != \
                 (other.frame, other.score, other.n, other.pending, other.rng):

@@ -189,7 +189,7 @@ def shared_client() -> tuple[int, int]:
     return _SHARED["client"], _SHARED["generation"]
 
 
-def _mesh_geo(solid: np.ndarray, r: float) -> "_Geo":
+def _mesh_geo(solid: np.ndarray, r: float) -> _Geo:
     """The walls of `solid`'s tiles grown by r in the shared client (and their
     vertices' markers, at the same height), built on first use. Identical
     grids share their walls (levels are pure functions of the spec and the
@@ -437,7 +437,7 @@ class World:
         self.rays = 0                   # rays cast so far (statistics)
 
     # --- pybullet ---------------------------------------------------------------
-    def _ensure_body(self, r: float) -> "_Geo":
+    def _ensure_body(self, r: float) -> _Geo:
         """Radius r's walls (in the shared client), built on first use."""
         gen = self._gen
         if gen is not None and gen == _GENERATION[0] and gen == _SHARED["generation"]:
@@ -537,7 +537,7 @@ class World:
             buf = self._bufs[key] = (a, b, a[:, 0], a[:, 1], b[:, 0], b[:, 1])
         return buf
 
-    def _fractions(self, geo: "_Geo", a, b, n):
+    def _fractions(self, geo: _Geo, a, b, n):
         """The exact rule's fractions (1.0 where nothing is hit) of the n rays
         a -> b, none starting near a vertex: pybullet's, except where its first
         hit is a vertex's marker (the ray passes near a wall's end before any

@@ -136,7 +136,7 @@ def cmd_play(args) -> int:
     if args.trace:
         _check_writable(args.trace)
         try:
-            trace_file = open(args.trace, "w", encoding="utf-8")
+            trace_file = open(args.trace, "w", encoding="utf-8")  # noqa: SIM115 (closed after the episode)
         except OSError as exc:
             raise CliError(f"--trace {args.trace}: cannot write: {exc.strerror}") from None
     try:
@@ -165,6 +165,7 @@ def cmd_play(args) -> int:
 
 def cmd_render(args) -> int:
     from pathlib import Path
+
     from beyond_grid.render import check_output, record
     from beyond_grid_apps.replay import ReplayError, describe, search_result, write_replay
     out = args.output
@@ -247,6 +248,7 @@ def cmd_render(args) -> int:
 
 def _search_config(args):
     import os
+
     from synth.antipatterns import NAMES
     from synth.matcher import PATTERNS
     from synth.search import SearchConfig
@@ -497,8 +499,9 @@ def cmd_tool(args) -> int:
 def cmd_mcp(args) -> int:
     """The tool's methods as an MCP server over stdio (docs/agent.md section 3)."""
     try:
-        from agent_tools.mcp_server import serve
         import mcp.server.fastmcp  # noqa: F401
+
+        from agent_tools.mcp_server import serve
     except ImportError as exc:
         raise CliError(f"beyond-grid mcp needs the agents extra (pip install 'beyond-grid[agents]'): {exc}") from None
     return serve()

@@ -21,9 +21,20 @@ import numpy as np
 
 from dsl.env import Env
 from dsl.errors import DslError
-from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, CONSTANT, DIRECTION_ORDER,
-                         DIRECTION_STEP, GAP_ANGLE, MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS,
-                         ZERO_SQ)
+from dsl.grammar import (
+    ALIGNMENT_POWER,
+    CLOSEST_START,
+    COINCIDENT,
+    CONSTANT,
+    DIRECTION_ORDER,
+    DIRECTION_STEP,
+    GAP_ANGLE,
+    MAX_DIRECTION_START,
+    NEAR_DISTANCE,
+    NUM_RAYS,
+    TURN_RADIUS,
+    ZERO_SQ,
+)
 from dsl.runtime import NONE, PASS
 from dsl.syntax import Node, to_text
 from dsl.typecheck import analyse

@@ -1,8 +1,9 @@
 """What a program may refer to: the `Env` the checker and compiler read."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from dsl.types import Type
 
@@ -50,12 +51,12 @@ class Env:
         """The template's index, or None if the game has no such template."""
         return self._template_index.get(name)
 
-    def replace(self, **changes: Any) -> "Env":
+    def replace(self, **changes: Any) -> Env:
         """A copy with some fields changed."""
         fields: dict[str, Any] = dict(names=self.names, templates=self.templates, binders=self.binders,
                       effects=self.effects, tiles=self.tiles, holes=self.holes)
         fields.update(changes)
         return Env(**fields)
 
-    def with_binders(self, *types: Type) -> "Env":
+    def with_binders(self, *types: Type) -> Env:
         return self.replace(binders=self.binders + tuple(types))

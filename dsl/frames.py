@@ -26,7 +26,8 @@ draws random numbers or has effects): the caller then simulates it plainly.
 """
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 

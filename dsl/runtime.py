@@ -25,7 +25,8 @@ the same construct means the same thing in every world.
 """
 from __future__ import annotations
 
-from typing import Any, Iterable, Protocol, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any, Protocol
 
 NONE = -1
 

@@ -25,7 +25,7 @@ class Node:
     __slots__ = ("op", "args", "hole", "size", "pos", "value", "sugar", "_hash")
     size: int
 
-    def __init__(self, op: str, args: tuple["Node", ...] = (), *,
+    def __init__(self, op: str, args: tuple[Node, ...] = (), *,
                  hole: Type | None = None, pos: tuple[int, int] | None = None,
                  value=None, sugar: str | None = None):
         self.op = op

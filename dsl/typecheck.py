@@ -149,7 +149,7 @@ class _Checker:
             self.want(node, 0, self.check(args[0], binders), O)
             if pred:
                 self.want(node, 1, self.check(args[1], binders + (O,)), B,
-                          "a predicate (a bool of the new binder #%d)" % len(binders))
+                          f"a predicate (a bool of the new binder #{len(binders)})")
             else:
                 self.want(node, 1, self.check(args[1], binders), T,
                           "a template (or a predicate mentioning a #k)")

@@ -32,7 +32,7 @@ KINDS = ("reference", "original", "trivial")
 TRIVIAL_FORMS = ("(go (dir self))", "(go dir)", "(go (dir))")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def slug(name: str) -> str:
     return find_spec(name).stem
 

@@ -25,8 +25,8 @@ what it keeps.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 ORIGINAL, OURS = "original", "ours"
 ORIGINS = (ORIGINAL, OURS)

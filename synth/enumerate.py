@@ -24,8 +24,8 @@ the candidates nor their order (ids keep their relative order).
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
 from itertools import product
-from typing import Iterator
 
 from dsl.syntax import Node, to_text
 
@@ -97,7 +97,7 @@ class Store:
             return True
         if self.length[a] <= self.length[b] or self.mask[b] & ~self.mask[a]:
             return False
-        for c in self.ch[a]:
+        for c in self.ch[a]:  # noqa: SIM110 (the matcher's hot path: no generator per node)
             if self.contains(c, b):
                 return True
         return False
@@ -114,7 +114,7 @@ class Store:
         kids = tree[1]
         if len(kids) != len(ch):
             return False
-        for c, t in zip(ch, kids):
+        for c, t in zip(ch, kids):  # noqa: SIM110 (as contains)
             if self.key[c] != t[0] or not self.equal_tree(self.ch[c], t):
                 return False
         return True
@@ -185,7 +185,7 @@ class Store:
         self.goal_built.append((len(bags[goal][n]) if goal in bags else 0) - goal_before)
         self.size = n
 
-    def build(self, max_length: int) -> "Store":
+    def build(self, max_length: int) -> Store:
         """Every length up to `max_length`, completely."""
         for n in range(self.size + 1, max_length + 1):
             for _ in self.level(n):

@@ -50,7 +50,7 @@ class Recorder:
                 if (isinstance(rec, dict) and rec.get("event") in ("baseline", "best")
                         and rec.get("best_program") is not None):
                     self.points.append((rec["elapsed"], rec["best_score"]))
-        self.history = open(path, "a" if append else "w", encoding="utf-8")
+        self.history = open(path, "a" if append else "w", encoding="utf-8")  # noqa: SIM115 (open for the run)
         if cut:
             self.history.write("\n")
         self.stream = stream

@@ -36,11 +36,13 @@ import os
 import queue
 import threading
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Iterator, Protocol
+from typing import Any, Protocol
 
-from dsl.syntax import parse, size as node_size
+from dsl.syntax import parse
+from dsl.syntax import size as node_size
 from synth.enumerate import Halted, Store
 from synth.evaluate import Candidate, Rollout, RolloutResult, SeedStats
 from synth.filter import CandidateFilter

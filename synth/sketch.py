@@ -43,8 +43,8 @@ from dsl.typecheck import analyse, check
 from dsl.types import Type
 from synth.grammar import SearchGrammar, search_grammar
 from synth.matcher import _tree
-from synth.search import Best, Enumeration, Search, SearchConfig, SearchResult, _finite, bounded_grammar
 from synth.protocol import GameFactory, SpecLike
+from synth.search import Best, Enumeration, Search, SearchConfig, SearchResult, _finite, bounded_grammar
 
 SUB = "SUB"
 ILL_TYPED = "ill-typed"         # a completion the DSL refuses (counted with the filters)

@@ -9,6 +9,7 @@ import sys
 import threading
 import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
 
 import pytest
 
@@ -306,7 +307,7 @@ def test_cli_agent_command_line_workspace_and_the_tools_record(tmp_path, monkeyp
         assert argv[argv.index("--output-format") + 1] == "stream-json" and "--verbose" in argv
         allowed = argv[argv.index("--allowedTools") + 1].split(",")
         assert {f"mcp__{server}__{t}" for t in ("check", "evaluate", "sketch", "describe")} <= set(allowed)
-        conf = json.loads(open(argv[argv.index("--mcp-config") + 1]).read())["mcpServers"][server]
+        conf = json.loads(Path(argv[argv.index("--mcp-config") + 1]).read_text())["mcpServers"][server]
         assert conf["command"] == sys.executable and conf["args"][1] == "agent_tools.mcp_server"
     # the mode's tools, read-only; the game and seeds fixed by the session
     want = ["check", "evaluate"] + (["describe", "sketch"] if mode == "sketching" else [])
@@ -358,7 +359,7 @@ def test_cli_agent_is_stopped_at_the_budget(tmp_path, monkeypatch):
     assert pids and summary["servers_ended"] == pids
     for pid in pids:
         try:
-            state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[-1].split()[0]
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[-1].split()[0]
         except OSError:
             continue
         assert state in ("Z", "X")

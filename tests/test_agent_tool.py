@@ -7,8 +7,7 @@ import sys
 
 import pytest
 
-from agent_tools.tool import (INTERNAL_ERROR, INVALID_PARAMS, INVALID_REQUEST, METHOD_NOT_FOUND,
-                              PARSE_ERROR, Tool)
+from agent_tools.tool import INTERNAL_ERROR, INVALID_PARAMS, INVALID_REQUEST, METHOD_NOT_FOUND, PARSE_ERROR, Tool
 from beyond_grid.engine import Game
 from beyond_grid.registry import load_game_spec
 

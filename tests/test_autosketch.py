@@ -13,8 +13,8 @@ from beyond_grid.registry import load_game_spec
 from beyond_grid_cli.main import main
 from dsl.syntax import parse, to_text
 from synth.autosketch import AutoConfig, auto_sketch_search, punch, sketches_of
-from synth.search import SearchConfig
 from synth.grammar import search_grammar
+from synth.search import SearchConfig
 from synth.sketch import _env, fill, fragment_of, parse_sketch
 
 GAME = "ButtonCheese"

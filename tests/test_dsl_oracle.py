@@ -3,7 +3,8 @@ docs/dsl.md) on random well-typed programs in random toy scenes."""
 import copy
 import math
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from dsl import PASS, Type, check, compile_expr, to_text
 from tests import oracle
@@ -102,8 +103,9 @@ def test_pinned_cases():
 
 
 def test_compile_cache_and_deep_trees():
-    from dsl import DslError, Env, Node, parse
     import pytest
+
+    from dsl import DslError, Env, Node, parse
     env = program_env()
     node = parse("(go (maxDirection (raydist #0)))")
     assert compile_expr(node, env) is compile_expr(parse(to_text(node)), env)

@@ -1,6 +1,7 @@
 """The compiled code talks to the world only through dsl.runtime.Runtime,
 and the toy runtime implements all of it."""
 import re
+from pathlib import Path
 
 import dsl.compiler as compiler
 from dsl.runtime import Runtime
@@ -12,7 +13,7 @@ def _protocol():
 
 
 def test_compiler_calls_only_the_protocol():
-    src = open(compiler.__file__).read()
+    src = Path(compiler.__file__).read_text()
     used = set(re.findall(r"\brt\.([a-z_]+)", src))
     assert used <= _protocol(), used - _protocol()
     assert {"sweep", "objects_of", "line_of_sight", "sees", "body_gap"} <= used

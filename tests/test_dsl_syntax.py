@@ -1,10 +1,12 @@
 """Parsing (with the original's sugar), printing, sizes, the grammar table,
 and the one-line error messages."""
-import pytest
-from hypothesis import given, settings, strategies as st
+from pathlib import Path
 
-from dsl import (RULES, DslError, Env, Node, Rule, Type, check, compile_expr, hole, parse, pretty,
-                 size, to_text)
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dsl import RULES, DslError, Env, Node, Rule, Type, check, compile_expr, hole, parse, pretty, size, to_text
 from dsl.grammar import BY_OP, CORE, FUNCTIONS, OVERLOADS, SUGAR
 from tests.programs import program_env, random_program
 
@@ -129,7 +131,7 @@ def test_grammar_rows_are_consistent():
 
 def test_every_row_has_a_meaning_in_the_compiler():
     import dsl.compiler as c
-    src = open(c.__file__).read()
+    src = Path(c.__file__).read_text()
     for r in RULES:
         if r.op in ("FLOAT", "TILE_VALUE", "TEMPLATE", "LOAD", "DBVAR"):
             continue

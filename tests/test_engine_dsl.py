@@ -5,9 +5,9 @@ import pytest
 
 import dsl
 from beyond_grid.engine import Game, Policy
+from beyond_grid.spec import SensorSpec, VarSpec
 from dsl.types import Type
 from tests.test_engine_helpers import empty, game_spec, tpl
-from beyond_grid.spec import SensorSpec, VarSpec
 
 P = dsl.parse
 

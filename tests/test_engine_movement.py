@@ -5,12 +5,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from beyond_grid import movement as mv
 from beyond_grid.engine import Game
 from tests.test_engine_helpers import Lv, action, empty, forward, game_spec, place, sensor, tpl
-
 
 # --- turning --------------------------------------------------------------------------------
 

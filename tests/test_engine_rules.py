@@ -8,8 +8,7 @@ import pytest
 
 from beyond_grid.engine import NONE, Game, tile_index
 from dsl.types import Type
-from tests.test_engine_helpers import (Lv, empty, forward, game_spec, let, place, sensor, tpl)
-
+from tests.test_engine_helpers import Lv, empty, forward, game_spec, let, place, sensor, tpl
 
 # --- contacts -------------------------------------------------------------------------------
 

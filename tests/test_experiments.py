@@ -275,7 +275,7 @@ def test_agentic_sketching_sizes_and_tool_calls(synthetic):
     text = (synthetic / "report.md").read_text()
     assert "Agentic sketching: needs a model endpoint" not in text     # it has a cell now
     if importlib.util.find_spec("agent_tools.accounting") is None:
-        assert "tool_calls" not in {r["table"] for r in csv.DictReader(open(csvp))}
+        assert "tool_calls" not in {r["table"] for r in csv.DictReader(Path(csvp).read_text().splitlines())}
         return
     calls = table_rows(csvp, "tool_calls")
     assert calls[("Search attempts (run)", "MouseCats")] == "3"

@@ -6,9 +6,22 @@ import numpy as np
 import pytest
 
 from beyond_grid import rng
-from beyond_grid.level import (BYTE, SOLID, SURFACE, Level, LevelRuleError, apply_rule, build_grid,
-                               build_level, check_rule, empty_grid, random_position, random_tile,
-                               run_rules, symmetries)
+from beyond_grid.level import (
+    BYTE,
+    SOLID,
+    SURFACE,
+    Level,
+    LevelRuleError,
+    apply_rule,
+    build_grid,
+    build_level,
+    check_rule,
+    empty_grid,
+    random_position,
+    random_tile,
+    run_rules,
+    symmetries,
+)
 from beyond_grid.registry import game_names, load_game_spec
 from beyond_grid.spec import LevelRule
 from tests.levels import diagonal_only_contacts, is_checkerboard, regions

@@ -24,20 +24,19 @@ def _session_calls():
     async def go():
         params = StdioServerParameters(command=sys.executable, args=["-m", "beyond_grid_cli", "mcp"])
         out = {}
-        async with stdio_client(params) as (read, write):
-            async with ClientSession(read, write) as session:
-                with anyio.fail_after(120):
-                    await session.initialize()
-                    out["tools"] = await session.list_tools()
-                    out["check"] = await session.call_tool("check", {"game": GAME, "policy": POLICY})
-                    out["evaluate"] = await session.call_tool("evaluate", {"game": GAME, "policy": POLICY,
-                                                                           "seeds": 2})
-                    out["bad"] = await session.call_tool("check", {"game": GAME, "policy": "(go goal"})
-                    out["effect"] = await session.call_tool("check", {"game": GAME, "policy": "(reward 1)"})
-                    out["nogame"] = await session.call_tool("describe", {"game": "NoSuchGame"})
-                    out["missing"] = await session.call_tool("check", {"game": GAME})
-                    out["mistyped"] = await session.call_tool("evaluate", {"game": GAME, "policy": POLICY,
-                                                                           "seeds": "x"})
+        async with stdio_client(params) as (read, write), ClientSession(read, write) as session:
+            with anyio.fail_after(120):
+                await session.initialize()
+                out["tools"] = await session.list_tools()
+                out["check"] = await session.call_tool("check", {"game": GAME, "policy": POLICY})
+                out["evaluate"] = await session.call_tool("evaluate", {"game": GAME, "policy": POLICY,
+                                                                       "seeds": 2})
+                out["bad"] = await session.call_tool("check", {"game": GAME, "policy": "(go goal"})
+                out["effect"] = await session.call_tool("check", {"game": GAME, "policy": "(reward 1)"})
+                out["nogame"] = await session.call_tool("describe", {"game": "NoSuchGame"})
+                out["missing"] = await session.call_tool("check", {"game": GAME})
+                out["mistyped"] = await session.call_tool("evaluate", {"game": GAME, "policy": POLICY,
+                                                                       "seeds": "x"})
         return out
     return anyio.run(go)
 
@@ -97,14 +96,13 @@ def _session_server_calls(folder):
         params = StdioServerParameters(command=sys.executable,
                                        args=["-m", "agent_tools.mcp_server", "--session", str(folder)])
         out = {}
-        async with stdio_client(params) as (read, write):
-            async with ClientSession(read, write) as session:
-                with anyio.fail_after(120):
-                    await session.initialize()
-                    out["tools"] = await session.list_tools()
-                    out["evaluate"] = await session.call_tool("evaluate", {"policy": GOOD})
-                    out["worse"] = await session.call_tool("evaluate", {"policy": POLICY})
-                    out["sketch"] = await session.call_tool("sketch", {"sketch": "(go HOLE)"})
+        async with stdio_client(params) as (read, write), ClientSession(read, write) as session:
+            with anyio.fail_after(120):
+                await session.initialize()
+                out["tools"] = await session.list_tools()
+                out["evaluate"] = await session.call_tool("evaluate", {"policy": GOOD})
+                out["worse"] = await session.call_tool("evaluate", {"policy": POLICY})
+                out["sketch"] = await session.call_tool("sketch", {"sketch": "(go HOLE)"})
         return out
     return anyio.run(go)
 

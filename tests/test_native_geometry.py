@@ -12,7 +12,8 @@ import math
 import os
 import subprocess
 import sys
-from functools import lru_cache
+from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,7 +37,7 @@ def same(a, b) -> bool:
     return bits(a) == bits(b)
 
 
-@lru_cache(maxsize=None)
+@cache
 def game(name):
     return load_game(name)
 
@@ -338,7 +339,7 @@ def test_compiles_once_without_fused_multiply_adds(tmp_path):
     took, found, control = cold.stdout.split()
     assert "compiling the native engine, once" in cold.stderr
     assert int(found) == 0
-    if "fma" in open("/proc/cpuinfo").read().split():
+    if "fma" in Path("/proc/cpuinfo").read_text().split():
         assert int(control) > 0
     code = "import time; t = time.perf_counter(); from beyond_grid.native import geometry as G; " \
            "G.ensure_compiled(); print(time.perf_counter() - t)"

@@ -15,8 +15,18 @@ import pytest
 
 from beyond_grid.engine import Game
 from beyond_grid.registry import load_game_spec
-from beyond_grid_apps.replay import (ReplayError, capture, pack, page_data, program_markup, render_page, runs,
-                                search_result, unpack, write_replay)
+from beyond_grid_apps.replay import (
+    ReplayError,
+    capture,
+    pack,
+    page_data,
+    program_markup,
+    render_page,
+    runs,
+    search_result,
+    unpack,
+    write_replay,
+)
 from dsl import parse, pretty, to_text
 from dsl.branches import Probe, if_paths, layout
 

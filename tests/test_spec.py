@@ -3,9 +3,9 @@ them; a broken spec fails with ONE line naming the file, the path inside the
 YAML and what is wrong."""
 import pytest
 
-from dsl.types import Type
 from beyond_grid.registry import UnknownGame, find_spec, game_files, game_names, load_game_spec
 from beyond_grid.spec import SpecError, parse_spec
+from dsl.types import Type
 
 GOOD = """
 name: Tiny

@@ -120,10 +120,9 @@ class DyingGame(StubGame):
     always = False
 
     def episode(self, seed, policy):
-        if policy == "(goto cat)" and seed == 3:
-            if self.always or not os.path.exists(self.marker):
-                open(self.marker, "w").close()
-                os.kill(os.getpid(), signal.SIGKILL)
+        if policy == "(goto cat)" and seed == 3 and (self.always or not os.path.exists(self.marker)):
+            open(self.marker, "w").close()
+            os.kill(os.getpid(), signal.SIGKILL)
         return super().episode(seed, policy)
 
 

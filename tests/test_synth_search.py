@@ -16,7 +16,7 @@ from dsl.syntax import parse, size
 from dsl.types import Type
 from synth.enumerate import Store
 from synth.evaluate import SeedStats
-from synth.filter import CandidateFilter, NO_MOVEMENT, NO_USE, TOO_SHORT, missing
+from synth.filter import NO_MOVEMENT, NO_USE, TOO_SHORT, CandidateFilter, missing
 from synth.grammar import search_grammar
 from synth.matcher import Matcher
 from synth.record import Recorder
@@ -282,7 +282,7 @@ def test_a_time_budget_settles_a_prefix():
     res, _ = run(factory=slow_factory, backend="local", workers=2, minutes=0.01, max_size=9)
     assert res.stopped == "time"
     k = res.counters["tested"]
-    assert 0 < k
+    assert k > 0
     ref = reference(spec(search={"length": 9, "max_length": 9}, policy="(go (left (from cat)))"), 9, limit=k)
     assert [(d.index, d.score) for d in res.discoveries] == [(i, m) for i, m, _ in ref["discoveries"]]
 

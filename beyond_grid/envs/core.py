@@ -40,10 +40,10 @@ try:
 except ImportError as exc:  # pragma: no cover - the rl/dev extras install it
     raise ImportError("beyond_grid.envs needs gymnasium: pip install 'beyond-grid[rl]'") from exc
 
-from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP, NUM_RAYS
-from dsl.runtime import NONE, PASS
 from beyond_grid.engine import Episode, Game
 from beyond_grid.engines import load_game
+from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP, NUM_RAYS
+from dsl.runtime import NONE, PASS
 
 N_DIRS = NUM_RAYS
 USE = 2 * N_DIRS                     # the use action's index
