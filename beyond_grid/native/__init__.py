@@ -30,3 +30,32 @@ if _DIR is not None:
     if "numba" in sys.modules:          # imported before us: point its config at the directory too
         import numba
         numba.config.CACHE_DIR = _DIR  # type: ignore[attr-defined]
+
+
+def cache_depends_on(namespace: dict, *modules) -> None:
+    """Key the on-disk cache of every cached kernel defined in `namespace` (a
+    module's globals) on the source files of `modules` too.
+
+    numba keys a cached kernel on its own source file only (a hash of its
+    contents), yet a kernel is compiled together with the kernels it calls
+    and the module constants it reads: a kernel calling into another
+    module's would go on loading the old machine code after that module was
+    edited. With the modules' hashes added to the kernel's stamp, an edit to
+    any of them makes the cached entry stale and the kernel compiles again.
+    Call it at the end of the module, before any kernel runs. (numba 0.68's
+    cache internals, the pinned version; where they differ this does
+    nothing.)"""
+    import hashlib
+
+    from numba.core.dispatcher import Dispatcher
+
+    extra = []
+    for m in modules:
+        with open(m.__file__, "rb") as f:
+            extra.append((os.path.basename(m.__file__), hashlib.sha256(f.read()).digest()))
+    for obj in list(namespace.values()):
+        if not isinstance(obj, Dispatcher) or obj.py_func.__module__ != namespace["__name__"]:
+            continue
+        index = getattr(getattr(obj, "_cache", None), "_cache_file", None)
+        if index is not None and hasattr(index, "_source_stamp"):
+            index._source_stamp = (index._source_stamp, tuple(extra))

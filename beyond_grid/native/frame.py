@@ -67,6 +67,7 @@ import numpy as np
 from numba import njit
 
 from beyond_grid import movement as mv
+from beyond_grid.native import cache_depends_on
 from beyond_grid.native import geometry as G
 from beyond_grid.native import rng as R
 
@@ -603,6 +604,9 @@ def create(F, I, alive, contact, n, ft, solid, g, t):
 
 
 # --- compiling once ------------------------------------------------------------------------------
+
+# act and create compile in geometry's and rng's kernels, and every kernel movement's constants
+cache_depends_on(globals(), G, R, mv)
 
 _READY = [False]
 
