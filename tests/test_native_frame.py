@@ -3,22 +3,25 @@ reference engine, bit for bit, on every game.
 
 The reference plays episodes (the three named policies; quick: each game's
 first seed, 300 frames, and two episodes with throws, flights and stuns
-early on; slow: three seeds, 1000 frames) with its Sim's frame parts
-wrapped: each wrapper takes the state just before the part (from the Sim's
-own lists, which hold the truth within a frame), lets the reference run it,
-takes the state after, and runs the native kernel on a copy of the state
-before. The two results must be equal as bits (float64 by their int64
-views; ints, flags and the generator exactly). The parts: each object's
-turn and step for the action its program gave (`act`; checked before its
-onUse runs), the stun countdown, the flight pass, the contact flags and the
-order of the handlers they start, held items following, queued destroys
-(object-valued storage included), creates (setup lines and handlers: slot,
-random tile and point, heading, the generator after them), and the player
-count the episode ends on. Counters of what the parts did (steps that met
-something, skipped turns, flights, held items, freed slots, filled slots)
-show the episodes reach each rule; and for each part a kernel a hair off
-(one ulp, a pair dropped, a reference to the dead left, a stunned turn
-taken) is caught and named."""
+early on; slow: three seeds, 1000 frames; and a crowd scene: creates until
+no tile or no slot is free, hundreds of contacts starting at once, a mass
+destroy) with its Sim's frame parts wrapped: each wrapper takes the state
+just before the part (from the Sim's own lists, which hold the truth within
+a frame), lets the reference run it, takes the state after, and runs the
+native kernel on a copy of the state before. The two results must be equal
+as bits (float64 by their int64 views; ints, flags and the generator
+exactly). The parts: each object's turn and step for the action its
+program gave (`act`; checked before its onUse runs), the stun countdown,
+the flight pass, the contact flags and the order of the handlers they
+start, held items following, queued destroys (object-valued storage
+included), creates (setup lines and handlers: slot, random tile and point,
+heading, the generator after them), and the player count the episode ends
+on. Counters of what the parts did (steps that met something, skipped
+turns, flights, held items, freed slots, filled slots) show the episodes
+reach each rule; create's random tile and point are also compared directly
+in each of their branches; and for each part a kernel a hair off (one ulp,
+a pair dropped, a reference to the dead left, a stunned turn taken) is
+caught and named."""
 from __future__ import annotations
 
 import os
@@ -389,6 +392,111 @@ def test_throws_flights_and_stuns(name, policy, seed, frames):
     assert not chk.failures, "\n".join(chk.failures[:5])
     for k in ("stunned", "flew", "held"):
         assert chk.counts[k] > 0, (k, chk.counts)
+
+
+# --- what the episodes rarely reach -----------------------------------------------------------------
+
+def test_random_tile_and_point_in_every_branch():
+    """create's tile and point against beyond_grid.level's, with the
+    generator after them, on grids wide and tall, with solid tiles and
+    centres anywhere (outside the arena, on tile edges, on solid tiles):
+    every tile taken, more than 3/4 taken (a pick from the free list), the
+    20 tries, and the reservoir after 20 misses (seeds searched for)."""
+    from beyond_grid import level as lvl
+    from beyond_grid.rng import PCG32
+
+    NF.ensure_compiled()
+    rs = np.random.default_rng(7)
+    branches = dict.fromkeys(("full", "pick", "tries", "reservoir"), 0)
+
+    def case(solid, xs, ys, seed, size):
+        H, W = solid.shape
+        n = len(xs)
+        F = np.zeros((9, max(n, 1)))
+        F[NF.FX, :n] = xs
+        F[NF.FY, :n] = ys
+        alive = np.ones(max(n, 1), dtype=np.bool_)
+        alive[n:] = False
+        gen = PCG32(seed)
+        g = R.from_pcg(gen)
+        occupied = [lvl.tile_index(x, y, W, H) for x, y in zip(xs, ys)]
+        n_taken = len(set(occupied)) + int(solid.sum())
+        if n_taken >= solid.size:
+            kind = "full"
+        elif n_taken > 0.75 * solid.size:
+            kind = "pick"
+        else:
+            taken = solid.reshape(-1).copy()
+            taken[occupied] = True
+            probe = gen.copy()
+            kind = "reservoir" if all(taken[probe.next_int(solid.size)] for _ in range(20)) else "tries"
+        branches[kind] += 1
+        want = lvl.random_tile(solid, occupied, gen)
+        got = NF.random_tile(solid, F, alive, n, g)
+        assert got == (-1 if want is None else want), (kind, got, want)
+        if want is not None:
+            wx, wy = lvl.point_in_tile(want, W, H, size, gen)
+            gx, gy = NF.point_in_tile(got, W, H, size[0], size[1], g)
+            assert bits_equal([gx, gy], [wx, wy]), (kind, (gx, gy), (wx, wy))
+        assert np.array_equal(g, R.from_pcg(gen)), kind
+        return kind
+
+    for H, W in ((9, 9), (5, 12), (16, 7), (1, 1)):
+        for _ in range(150):
+            solid = rs.random((H, W)) < rs.choice([0.0, 0.2, 0.5])
+            k = int(rs.integers(0, H * W + 3))
+            xs = rs.uniform(-0.5 * W - 1.0, 0.5 * W + 1.0, k)
+            ys = rs.uniform(-0.5 * H - 1.0, 0.5 * H + 1.0, k)
+            edge = rs.random(k) < 0.3                       # some centres exactly on a tile's edge
+            xs[edge] = np.round(xs[edge]) - (0.5 * W) % 1.0
+            size = (float(rs.choice([0.3, 0.8, 1.0, 1.5])), float(rs.choice([0.5, 0.9, 2.0])))
+            case(solid, xs, ys, int(rs.integers(0, 2 ** 63)), size)
+    # the reservoir: 3/4 of a 4 x 4 grid taken by centres, seeds whose 20 tries all miss
+    solid = np.zeros((4, 4), dtype=bool)
+    xs = np.array([j - 1.5 for j in range(4)] * 3)
+    ys = np.repeat([-1.5, -0.5, 0.5], 4)
+    seed = 0
+    while branches["reservoir"] < 5 and seed < 100_000:
+        case(solid, xs, ys, seed, (0.5, 0.5))
+        seed += 1
+    assert min(branches.values()) > 0, branches
+
+
+def test_a_crowd():
+    """Creates until no tile is free (chase: 81 tiles) and until no slot is
+    (seek: 128 slots, 196 free tiles), every one checked; then all of
+    chase's buttons on one spot (hundreds of pairs starting at once, in the
+    handlers' order) and all of them destroyed at once (n shrinks)."""
+    NF.ensure_compiled()
+    for name, template, full in (("chase", "Button", "tiles"), ("seek", "Cheese", "slots")):
+        game = fresh_game(name)
+        seed = game.spec.seeds[0]
+        chk = Checker(game, seed)
+        _ACTIVE[0] = chk
+        sim = game.episode(seed, game.spec.named_policy("reference")).sim
+        chk.install(sim)
+        chk.where = f"{name} crowd"
+        t = game.spec.template_names.index(template)
+        made = []
+        while len(made) < 200:
+            o = sim.create(t)
+            if o < 0:
+                break
+            made.append(o)
+        assert not chk.failures, "\n".join(chk.failures[:5])
+        if full == "slots":
+            assert len(sim.ALIVE) == sim.state.capacity and all(sim.ALIVE)
+            continue
+        assert sum(sim.ALIVE) == 81 and len(made) > 70
+        for o in made:
+            sim.set_position(o, 0.25, -0.5)
+        sim._contacts()
+        assert chk.counts["pairs"] > 16 * 16, chk.counts
+        for o in made:
+            sim.destroy(o)
+        sim._destroys()
+        assert chk.counts["freed"] == 1 and len(sim.ALIVE) == min(made), chk.counts
+        assert not chk.failures, "\n".join(chk.failures[:5])
 
 
 @pytest.mark.slow
