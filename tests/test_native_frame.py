@@ -18,12 +18,14 @@ included), creates (setup lines and handlers: slot, random tile and point,
 heading, the generator after them), and the player count the episode ends
 on. Counters of what the parts did (steps that met something, skipped
 turns, flights, held items, freed slots, filled slots) show the episodes
-reach each rule; create's random tile and point are also compared directly
-in each of their branches; and for each part a kernel a hair off (one ulp,
-a pair dropped, a reference to the dead left, a stunned turn taken) is
-caught and named."""
+reach each rule. Compared directly, outside any game: create's random tile
+and point in each of their branches, the turn at its edges, body gaps and
+contacts with boxes every way round (no game has a box collider). And for
+each part a kernel a hair off (one ulp, a pair dropped, a reference to the
+dead left, a stunned turn taken) is caught and named."""
 from __future__ import annotations
 
+import math
 import os
 from functools import lru_cache
 
@@ -460,6 +462,119 @@ def test_random_tile_and_point_in_every_branch():
         case(solid, xs, ys, seed, (0.5, 0.5))
         seed += 1
     assert min(branches.values()) > 0, branches
+
+
+def test_turn_toward_at_its_edges():
+    """The turn against movement.turn_toward, bit for bit: targets tiny
+    enough that their length underflows (an infinite or NaN unit), exactly
+    behind, a hair either side of the clockwise threshold, snapping onto the
+    target, headings not of unit length."""
+    from beyond_grid import movement as mv
+
+    rs = np.random.default_rng(3)
+    cases = [(1.0, 0.0, -1.0, 0.0), (1.0, 0.0, 1e-170, 0.0), (1.0, 0.0, 0.0, -1e-170),
+             (0.6, 0.8, 1e-170, 1e-170), (1.0, 0.0, 5e-324, 0.0), (0.0, 1.0, -1e-300, 2e-300),
+             (1.0, 0.0, 1.0, 0.0005), (1.0, 0.0, 1.0, float(np.nextafter(0.0005, 1.0))),
+             (1.0, 0.0, 1.0, float(np.nextafter(0.0005, 0.0))), (1.0, 0.0, 1.0, -0.0005),
+             (1.0, 0.0, 1.0, 1e-3), (1.0, 0.0, 1.0, -1e-3), (1.0, 0.0, math.inf, 1.0)]
+    for _ in range(3000):
+        a, b = rs.uniform(0.0, 2.0 * math.pi, 2)
+        h = rs.choice([1.0, 1.0 + 1e-12, 0.999])
+        cases.append((h * math.cos(a), h * math.sin(a), *(rs.choice([1.0, 1e-9, 1e-160, 40.0]) *
+                                                          np.array([math.cos(b), math.sin(b)]))))
+    for hx, hy, tx, ty in cases:
+        for cos_a, sin_a in ((math.cos(0.05), math.sin(0.05)), (math.cos(0.1), math.sin(0.1)), (1.0, 0.0)):
+            want = mv.turn_toward(hx, hy, tx, ty, cos_a, sin_a)
+            got = NF.turn_toward(hx, hy, tx, ty, cos_a, sin_a)
+            assert bits_equal(got, want), ((hx, hy, tx, ty, cos_a), got, want)
+
+
+class _Bodies:
+    """Just enough of a Sim for Sim.body_gap and Sim._contacts: templates,
+    positions, holders, contact flags, handlers that record their calls."""
+
+    def __init__(self, templates, tpl, xs, ys, hold, cap):
+        from beyond_grid.engine import TemplateInfo
+
+        self.T = [TemplateInfo(index=k, name=f"t{k}", r=r, box=box, hx=0.5 * sx, hy=0.5 * sy, size_x=sx,
+                               size_y=sy, size_z=0.5, speed=1.0, passable=False, blocks=False, hp=1.0)
+                  for k, (box, r, sx, sy, _) in enumerate(templates)]
+        self.calls: list = []
+        for t, (*_, coll) in zip(self.T, templates):
+            if coll:
+                t.on_collision = self._record
+        self.game = type("G", (), {"bounds": [t.bound for t in self.T]})()
+        self.reach_pad = 0.5                 # frame_table(self): stands in for the game too
+        self.TPL, self.X, self.Y, self.HOLD = list(tpl), list(xs), list(ys), list(hold)
+        self._objs = tuple(range(len(tpl)))
+        self._colliders = tuple(o for o in self._objs if self.T[tpl[o]].on_collision is not None)
+        self._events = None
+        self.contact = np.zeros((cap, cap), dtype=bool)
+
+    def _record(self, rt, me, binders):
+        self.calls.append((me, binders[0]))
+
+    def body_gap(self, a, b):
+        return Sim.body_gap(self, a, b)      # type: ignore[arg-type]
+
+    def arrays(self, cap):
+        F = np.zeros((9, cap))
+        I = np.full((4, cap), -1, dtype=np.int64)
+        alive = np.zeros(cap, dtype=np.bool_)
+        n = len(self.TPL)
+        F[NF.FX, :n] = self.X
+        F[NF.FY, :n] = self.Y
+        I[NF.ITPL, :n] = self.TPL
+        I[NF.IHOLD, :n] = self.HOLD
+        alive[:n] = True
+        return F, I, alive, n
+
+
+def test_body_gaps_and_contacts_with_boxes():
+    """Discs and boxes every way round (box against box, a box collider
+    against a disc: no game has those), near touching, held objects left
+    out, flags kept and re-armed over a sequence of moves: the gaps as
+    Sim.body_gap's bits, the flags and the handlers' order as
+    Sim._contacts'."""
+    rs = np.random.default_rng(11)
+    # (box, r, size x, size y, has onCollision)
+    templates = [(False, 0.2, 0.4, 0.4, True), (True, 0.55, 0.4, 1.8, True), (True, 0.3, 0.6, 0.6, False),
+                 (False, 0.25, 0.5, 0.5, False)]
+    cap = 24
+    seen = dict.fromkeys(("started", "stopped", "box-box", "box-disc"), 0)
+    for trial in range(40):
+        k = int(rs.integers(2, cap))
+        tpl = rs.integers(0, len(templates), k).tolist()
+        hold = np.where(rs.random(k) < 0.1, 0, -1).tolist()
+        xs = rs.uniform(-1.5, 1.5, k)
+        ys = rs.uniform(-1.5, 1.5, k)
+        sim = _Bodies(templates, tpl, xs, ys, hold, cap)
+        ft = NF.frame_table(sim)
+        F, I, alive, n = sim.arrays(cap)
+        for a in range(n):
+            for b in range(n):
+                if a != b:
+                    assert bits_equal(NF.body_gap(F, I, ft, a, b), sim.body_gap(a, b)), (trial, a, b)
+        contact = sim.contact.copy()
+        for _ in range(6):                    # move a little and check again: flags start, stay, stop
+            sim.calls.clear()
+            Sim._contacts(sim)                # type: ignore[arg-type]
+            F, I, alive, n = sim.arrays(cap)
+            before = contact.copy()
+            pairs = NF.contacts(F, I, alive, contact, n, ft)
+            assert np.array_equal(contact, sim.contact), trial
+            seen["started"] += len(pairs)
+            seen["stopped"] += int((before & ~contact).sum())
+            for a, b in pairs.tolist():
+                boxes = [templates[sim.TPL[o]][0] for o in (a, b)]
+                seen["box-box"] += all(boxes)
+                seen["box-disc"] += boxes[0] != boxes[1]
+            calls = [c for a, b in pairs.tolist() for c in ((a, b), (b, a))
+                     if sim.T[sim.TPL[c[0]]].on_collision is not None]
+            assert calls == sim.calls, (trial, calls, sim.calls)
+            sim.X = (np.array(sim.X) + rs.normal(0.0, 0.05, n)).tolist()
+            sim.Y = (np.array(sim.Y) + rs.normal(0.0, 0.05, n)).tolist()
+    assert min(seen.values()) > 0, seen
 
 
 def test_a_crowd():
