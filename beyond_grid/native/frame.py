@@ -612,7 +612,9 @@ _READY = [False]
 
 
 def ensure_compiled() -> None:
-    """Compile (or load from numba's cache) every kernel, once per process."""
+    """Compile (or load from numba's cache) the kernels a caller calls, once
+    per process, with the argument types `statics` and the State's arrays
+    give (the others compile inside them)."""
     if _READY[0]:
         return
     G.ensure_compiled()
