@@ -124,6 +124,8 @@ _NOPS = np.array(OPERANDS, dtype=np.int64)
 TILE_E = float(ord("E"))
 MAX_LOOPS = 16
 MAX_BINDERS = 32
+LF = 4 + 2 * NUM_RAYS     # a loop frame: best, argmax x, y, candidate gap, 32 dx, 32 dy
+LK = 5                    # index/candidate, has/origin, visible, pure, best object
 
 
 class NativeWorld(NamedTuple):
@@ -141,7 +143,7 @@ class NativeWorld(NamedTuple):
 
 # --- small geometry (engine.Sim / beyond_grid.movement, the same operations) ---------------------
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def body_gap(w, a, b):
     F, I, tt = w.F, w.I, w.tt
     ta = I[ITPL, a]
@@ -175,7 +177,7 @@ def body_gap(w, a, b):
     return math.sqrt(dx * dx + dy * dy) - r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def bound_hit(px, py, ux, uy, r, half_w, half_h):
     lo_x = -half_w + r
     hi_x = half_w - r
@@ -199,7 +201,7 @@ def bound_hit(px, py, ux, uy, r, half_w, half_h):
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     mx = px - qx
     my = py - qy
@@ -215,7 +217,7 @@ def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     return -1.0 if t < 0.0 else t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     ax = hx + r
     ay = hy + r
@@ -246,7 +248,7 @@ def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     return t_enter if t_enter > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def tile_index(u):
     """engine.tile_index: Helper.Round(u - 0.5), halves away from zero."""
     w = u - 0.5
@@ -259,12 +261,12 @@ def tile_index(u):
 
 # --- solid tiles (World.sweep's rule) ---------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _triangle(fx, fy, fz, tx, ty, tz, ax, ay, az, bx, by, bz, cx, cy, cz, best):
     """Bullet's btTriangleRaycastCallback::processTriangle (double precision):
     the ray's fraction at the triangle (a, b, c) if it crosses it before
@@ -299,7 +301,7 @@ def _triangle(fx, fy, fz, tx, ty, tz, ax, ay, az, bx, by, bz, cx, cy, cz, best):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def bullet_fraction(walls, w0, w1, fx, fy, tx, ty):
     """The fraction of the ray (fx, fy) -> (tx, ty) at its first crossing of
     walls[w0:w1] (each a vertical quad (x0, y0) - (x1, y1) of height 2 around
@@ -326,7 +328,7 @@ def bullet_fraction(walls, w0, w1, fx, fy, tx, ty):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _inside(solid, ox, oy, x, y, r):
     r = r + 1e-9
     H, W = solid.shape
@@ -343,7 +345,7 @@ def _inside(solid, ox, oy, x, y, r):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _near_pass(solid, ox, oy, x, y, ux, uy, r):
     """World._near_pass over World._cells_near(x, y, r + 0.1 + 1e-9): the
     least per-cell entry, inf if none counts."""
@@ -365,19 +367,16 @@ def _near_pass(solid, ox, oy, x, y, ux, uy, r):
     return best
 
 
-@njit(cache=True)
-def tile_sweep(w, t, x, y, ux, uy, r, limit):
-    """World.sweep: how far a disc of template t's radius r sweeps along the
-    unit (ux, uy) before a solid tile stops it; MAXT if none within limit."""
-    if w.meta[M_SOLID] == 0.0 or not (limit > 0.0):
+@njit(cache=True, _nrt=False)
+def tile_sweep(solid, walls, w0, w1, ox, oy, x, y, ux, uy, r, limit):
+    """World.sweep: how far a disc of radius r sweeps along the unit (ux, uy)
+    before a solid tile stops it (walls[w0:w1]: the union for r); MAXT if
+    none within limit. (Arrays passed one by one, not the NativeWorld: numba
+    copies and reference-counts every array of an argument at each call.)"""
+    if not (limit > 0.0):
         return MAXT
-    solid = w.solid
-    ox = w.meta[M_WOX]
-    oy = w.meta[M_WOY]
-    w0 = w.woff[t]
-    w1 = w.woff[t + 1]
     if not _inside(solid, ox, oy, x, y, r):
-        f = bullet_fraction(w.walls, w0, w1, x, y, x + ux * limit, y + uy * limit)
+        f = bullet_fraction(walls, w0, w1, x, y, x + ux * limit, y + uy * limit)
         if not f < 1.0:
             return MAXT
         d = f * limit
@@ -391,14 +390,14 @@ def tile_sweep(w, t, x, y, ux, uy, r, limit):
     sx = x + ux * NEAR_EXIT
     sy = y + uy * NEAR_EXIT
     rest = limit - NEAR_EXIT
-    f = bullet_fraction(w.walls, w0, w1, sx, sy, x + ux * limit, y + uy * limit)
+    f = bullet_fraction(walls, w0, w1, sx, sy, x + ux * limit, y + uy * limit)
     if not f < 1.0:
         return MAXT if best == math.inf else best
     d = NEAR_EXIT + f * rest
     return d if best == math.inf or d < best else best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def body_hit(w, o, ux, uy, target, target_template):
     """Sim._body_hit_cast: (the object hit or -1, the distance)."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
@@ -408,7 +407,8 @@ def body_hit(w, o, ux, uy, target, target_template):
     py = F[FY, o]
     tmin = bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
     if tmin > 0.0 and meta[M_SOLID] != 0.0:
-        tv = tile_sweep(w, t0, px, py, ux, uy, r, tmin)
+        tv = tile_sweep(w.solid, w.walls, w.woff[t0], w.woff[t0 + 1], meta[M_WOX], meta[M_WOY],
+                        px, py, ux, uy, r, tmin)
         if tv < tmin:
             tmin = tv
     hit = -1
@@ -430,13 +430,13 @@ def body_hit(w, o, ux, uy, target, target_template):
     return hit, tmin
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def sweep(w, o, ux, uy):
     """Runtime.sweep for one direction (no target)."""
     return body_hit(w, o, ux, uy, -1, -1)[1]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def beamcast(w, o, ux, uy):
     """Sim.beamcast."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
@@ -472,7 +472,7 @@ def beamcast(w, o, ux, uy):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def line_of_sight(w, a, b, hearing):
     """Sim.line_of_sight (hearing: Graphics.Sees' hearing radius)."""
     if a < 0 or b < 0:
@@ -493,7 +493,7 @@ def line_of_sight(w, a, b, hearing):
     return body_hit(w, a, ux, uy, b, -1)[0] == b
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def sees(w, a, b):
     """Sim.sees (closest's allVisible)."""
     if a < 0 or b < 0:
@@ -507,7 +507,7 @@ def sees(w, a, b):
 
 # --- the DSL's helpers (dsl.compiler's scalar forms) ---------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def _unit(x, y):
     """(ux, uy, status): 0 ok, -1 |v|^2 < 1e-6, 1 NaN or infinite."""
     sq = x * x + y * y
@@ -519,14 +519,14 @@ def _unit(x, y):
     return x / n, y / n, 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def _fmin(a, b):
     if a != a or b != b:
         return NAN
     return a if a < b else b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def raydist(w, me, x, y):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -534,7 +534,7 @@ def raydist(w, me, x, y):
     return sweep(w, me, ux, uy)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gap(w, me, x, y):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -553,7 +553,7 @@ def gap(w, me, x, y):
     return a if a > b else b
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rundist(w, me, x, y, t):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -602,7 +602,7 @@ def rundist(w, me, x, y, t):
     return _fmin(circ, _fmin(best, ray))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def closest_t(w, origin, t, visible):
     """dsl.compiler._closest_t (Sim.closest_of's loop)."""
     if origin < 0 or not (0 <= t < w.tt.shape[0]):
@@ -623,7 +623,7 @@ def closest_t(w, origin, t, visible):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _next_candidate(w, origin, start, bd, visible, pure):
     """closest with a predicate: the next object from `start` to test (and
     its gap, pure only), in dsl.compiler._closest_p's order; -1 at the end."""
@@ -645,37 +645,22 @@ def _next_candidate(w, origin, start, bd, visible, pure):
 
 # --- the interpreter ---------------------------------------------------------------------------
 
-@njit(cache=True)
-def run(code, consts, w, me, binders, depth):
-    """Execute `code` for object `me`; returns the stack (the value is its
-    first Program.width slots). binders: the root binders' values, two
-    slots per level; depth: Program.stack."""
+@njit(cache=True, _nrt=False)
+def run(code, consts, w, me, st, bd, lf, lk):
+    """Execute `code` for object `me`: the value is left in st[:Program.width].
+    Scratch, the caller's (the interpreter allocates nothing, so it runs
+    without numba's reference counting, which costs more than a ray):
+    st the stack (>= Program.stack + 4), bd the binders (2 slots a level,
+    the root binders filled in), lf float64 (MAX_LOOPS, LF) and lk int64
+    (MAX_LOOPS, LK) the loop frames."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
-    st = np.empty(depth + 4)
-    bd = np.zeros(2 * MAX_BINDERS)
-    for k in range(min(binders.shape[0], 2 * MAX_BINDERS)):
-        bd[k] = binders[k]
-    # loop frames: maxDirection (index, best, argmax, directions) and closest
-    # (origin, visible, pure, best, best gap, candidate, its gap)
-    li = np.zeros(MAX_LOOPS, np.int64)
-    lbest = np.zeros(MAX_LOOPS)
-    lax = np.zeros(MAX_LOOPS)
-    lay = np.zeros(MAX_LOOPS)
-    lhas = np.zeros(MAX_LOOPS, np.bool_)
-    ldx = np.zeros((MAX_LOOPS, NUM_RAYS))
-    ldy = np.zeros((MAX_LOOPS, NUM_RAYS))
-    lorig = np.zeros(MAX_LOOPS, np.int64)
-    lvis = np.zeros(MAX_LOOPS, np.bool_)
-    lpure = np.zeros(MAX_LOOPS, np.bool_)
-    lobj = np.zeros(MAX_LOOPS, np.int64)
-    lcd = np.zeros(MAX_LOOPS)
     ld = -1
     sp = 0
     pc = 0
     while True:
         op = code[pc]
         if op == HALT:
-            return st
+            return sp
         elif op == PUSH:
             st[sp] = consts[code[pc + 1]]
             sp += 1
@@ -923,34 +908,34 @@ def run(code, consts, w, me, binders, depth):
             hx = F[FHX, me]
             hy = F[FHY, me]
             for k in range(NUM_RAYS):
-                ldx[ld, k] = hx * _ROT_C[k] - hy * _ROT_S[k]
-                ldy[ld, k] = hx * _ROT_S[k] + hy * _ROT_C[k]
-            li[ld] = 0
-            lbest[ld] = MAX_DIRECTION_START
-            lhas[ld] = False
+                lf[ld, 4 + k] = hx * _ROT_C[k] - hy * _ROT_S[k]
+                lf[ld, 4 + NUM_RAYS + k] = hx * _ROT_S[k] + hy * _ROT_C[k]
+            lk[ld, 0] = 0
+            lf[ld, 0] = MAX_DIRECTION_START
+            lk[ld, 1] = 0
             lvl = code[pc + 1]
-            bd[2 * lvl] = ldx[ld, 0]
-            bd[2 * lvl + 1] = ldy[ld, 0]
+            bd[2 * lvl] = lf[ld, 4]
+            bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS]
         elif op == MD_NEXT:
             sp -= 1
             f = st[sp]
-            i = li[ld]
-            if f > lbest[ld]:
-                lbest[ld] = f
-                lax[ld] = ldx[ld, i]
-                lay[ld] = ldy[ld, i]
-                lhas[ld] = True
+            i = lk[ld, 0]
+            if f > lf[ld, 0]:
+                lf[ld, 0] = f
+                lf[ld, 1] = lf[ld, 4 + i]
+                lf[ld, 2] = lf[ld, 4 + NUM_RAYS + i]
+                lk[ld, 1] = 1
             i += 1
             if i < NUM_RAYS:
-                li[ld] = i
+                lk[ld, 0] = i
                 lvl = code[pc + 1]
-                bd[2 * lvl] = ldx[ld, i]
-                bd[2 * lvl + 1] = ldy[ld, i]
+                bd[2 * lvl] = lf[ld, 4 + i]
+                bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS + i]
                 pc = code[pc + 2]
                 continue
-            if lhas[ld]:
-                st[sp] = lbest[ld] * lax[ld]
-                st[sp + 1] = lbest[ld] * lay[ld]
+            if lk[ld, 1] != 0:
+                st[sp] = lf[ld, 0] * lf[ld, 1]
+                st[sp + 1] = lf[ld, 0] * lf[ld, 2]
             else:
                 st[sp] = 0.0
                 st[sp + 1] = 0.0
@@ -973,36 +958,36 @@ def run(code, consts, w, me, binders, depth):
                 pc = code[pc + 3]
                 continue
             ld += 1
-            lorig[ld] = origin
-            lvis[ld] = visible
-            lpure[ld] = pure
-            lobj[ld] = -1
-            lbest[ld] = CLOSEST_START
-            li[ld] = o
-            lcd[ld] = dd
+            lk[ld, 1] = origin
+            lk[ld, 2] = 1 if visible else 0
+            lk[ld, 3] = 1 if pure else 0
+            lk[ld, 4] = -1
+            lf[ld, 0] = CLOSEST_START
+            lk[ld, 0] = o
+            lf[ld, 3] = dd
             bd[2 * code[pc + 1]] = o
         elif op == CP_NEXT:
             sp -= 1
             ok = st[sp] != 0.0
-            o = li[ld]
-            origin = lorig[ld]
-            if lpure[ld]:
-                if ok and (not lvis[ld] or sees(w, origin, o)):
-                    lobj[ld] = o
-                    lbest[ld] = lcd[ld]
+            o = lk[ld, 0]
+            origin = lk[ld, 1]
+            if lk[ld, 3] != 0:
+                if ok and (lk[ld, 2] == 0 or sees(w, origin, o)):
+                    lk[ld, 4] = o
+                    lf[ld, 0] = lf[ld, 3]
             elif ok:
                 dd = body_gap(w, origin, o)
-                if dd < lbest[ld]:
-                    lobj[ld] = o
-                    lbest[ld] = dd
-            o, dd = _next_candidate(w, origin, o + 1, lbest[ld], lvis[ld], lpure[ld])
+                if dd < lf[ld, 0]:
+                    lk[ld, 4] = o
+                    lf[ld, 0] = dd
+            o, dd = _next_candidate(w, origin, o + 1, lf[ld, 0], lk[ld, 2] != 0, lk[ld, 3] != 0)
             if o >= 0:
-                li[ld] = o
-                lcd[ld] = dd
+                lk[ld, 0] = o
+                lf[ld, 3] = dd
                 bd[2 * code[pc + 1]] = o
                 pc = code[pc + 2]
                 continue
-            st[sp] = float(lobj[ld])
+            st[sp] = float(lk[ld, 4])
             sp += 1
             ld -= 1
         else:
@@ -1010,12 +995,13 @@ def run(code, consts, w, me, binders, depth):
         pc += 1 + _NOPS[op]
 
 
-@njit(cache=True)
-def run_repeat(code, consts, w, me, binders, depth, reps):
+@njit(cache=True, _nrt=False)
+def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
     """`run` reps times (benchmarks: the interpreter without Python's call)."""
     acc = 0.0
     for _ in range(reps):
-        acc += run(code, consts, w, me, binders, depth)[0]
+        run(code, consts, w, me, st, bd, lf, lk)
+        acc += st[0]
     return acc
 
 
@@ -1111,17 +1097,36 @@ def native_world(game, state, tt: np.ndarray | None = None) -> NativeWorld:
                        template_table(game) if tt is None else tt, meta, surf, solid, walls, woff)
 
 
-def evaluate(prog, w: NativeWorld, me: int, binders=()) -> tuple:
+class Scratch:
+    """The interpreter's working arrays, reused from call to call."""
+
+    def __init__(self, stack: int = 256):
+        self.st = np.zeros(stack + 4)
+        self.bd = np.zeros(2 * MAX_BINDERS)
+        self.lf = np.zeros((MAX_LOOPS, LF))
+        self.lk = np.zeros((MAX_LOOPS, LK), dtype=np.int64)
+
+    def binders(self, binders=()) -> np.ndarray:
+        bd = self.bd
+        for k, b in enumerate(binders):
+            if isinstance(b, tuple):
+                bd[2 * k], bd[2 * k + 1] = b
+            else:
+                bd[2 * k] = float(b)
+        return bd
+
+
+_SCRATCH = [Scratch()]
+
+
+def evaluate(prog, w: NativeWorld, me: int, binders=(), scratch: Scratch | None = None) -> tuple:
     """The program's value for `me`, as dsl.compiler's function gives it
     (bools, floats, vectors, objects, actions (bnf, use, vx, vy))."""
-    bvals = np.zeros(2 * max(len(binders), 1))
-    for k, b in enumerate(binders):
-        if isinstance(b, tuple):
-            bvals[2 * k], bvals[2 * k + 1] = b
-        else:
-            bvals[2 * k] = float(b)
-    st = run(prog.code, prog.consts, w, me, bvals, prog.stack)
-    return decode(prog.type, st)
+    sc = scratch or _SCRATCH[0]
+    if len(sc.st) < prog.stack + 4:
+        sc = _SCRATCH[0] = Scratch(prog.stack)
+    run(prog.code, prog.consts, w, me, sc.st, sc.binders(binders), sc.lf, sc.lk)
+    return decode(prog.type, sc.st)
 
 
 def decode(t, st):
