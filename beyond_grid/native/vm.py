@@ -35,7 +35,7 @@ nothing else changes.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -62,6 +62,14 @@ VISION_COS = -1.0        # engine.VISION_COS
 GC = math.cos(GAP_ANGLE)
 GS = math.sin(GAP_ANGLE)
 NAN = math.nan
+
+# Every function runs without numba's reference counting (_nrt=False): an
+# array argument costs two atomic operations a call otherwise, more than a
+# ray; so nothing here allocates (the caller's Scratch holds the working
+# arrays). The ray path is inlined (a NativeWorld argument is copied at a call).
+_KW: dict[str, Any] = {"cache": True, "_nrt": False}
+kernel = njit(**_KW)
+inline_kernel = njit(inline="always", **_KW)
 
 _ROT_C = np.ascontiguousarray(ROT_C, dtype=np.float64)
 _ROT_S = np.ascontiguousarray(ROT_S, dtype=np.float64)
@@ -143,7 +151,7 @@ class NativeWorld(NamedTuple):
 
 # --- small geometry (engine.Sim / beyond_grid.movement, the same operations) ---------------------
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def body_gap(w, a, b):
     F, I, tt = w.F, w.I, w.tt
     ta = I[ITPL, a]
@@ -177,7 +185,7 @@ def body_gap(w, a, b):
     return math.sqrt(dx * dx + dy * dy) - r
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def bound_hit(px, py, ux, uy, r, half_w, half_h):
     lo_x = -half_w + r
     hi_x = half_w - r
@@ -201,7 +209,7 @@ def bound_hit(px, py, ux, uy, r, half_w, half_h):
     return t
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     mx = px - qx
     my = py - qy
@@ -217,7 +225,7 @@ def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     return -1.0 if t < 0.0 else t
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     ax = hx + r
     ay = hy + r
@@ -248,7 +256,7 @@ def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     return t_enter if t_enter > 0.0 else 0.0
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def tile_index(u):
     """engine.tile_index: Helper.Round(u - 0.5), halves away from zero."""
     w = u - 0.5
@@ -261,12 +269,12 @@ def tile_index(u):
 
 # --- solid tiles (World.sweep's rule) ---------------------------------------------------------------
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def _triangle(fx, fy, fz, tx, ty, tz, ax, ay, az, bx, by, bz, cx, cy, cz, best):
     """Bullet's btTriangleRaycastCallback::processTriangle (double precision):
     the ray's fraction at the triangle (a, b, c) if it crosses it before
@@ -301,7 +309,7 @@ def _triangle(fx, fy, fz, tx, ty, tz, ax, ay, az, bx, by, bz, cx, cy, cz, best):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def bullet_fraction(walls, w0, w1, fx, fy, tx, ty):
     """The fraction of the ray (fx, fy) -> (tx, ty) at its first crossing of
     walls[w0:w1] (each a vertical quad (x0, y0) - (x1, y1) of height 2 around
@@ -328,7 +336,7 @@ def bullet_fraction(walls, w0, w1, fx, fy, tx, ty):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def _inside(solid, ox, oy, x, y, r):
     r = r + 1e-9
     H, W = solid.shape
@@ -345,7 +353,7 @@ def _inside(solid, ox, oy, x, y, r):
     return False
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def _near_pass(solid, ox, oy, x, y, ux, uy, r):
     """World._near_pass over World._cells_near(x, y, r + 0.1 + 1e-9): the
     least per-cell entry, inf if none counts."""
@@ -367,7 +375,7 @@ def _near_pass(solid, ox, oy, x, y, ux, uy, r):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def tile_sweep(solid, walls, w0, w1, ox, oy, x, y, ux, uy, r, limit):
     """World.sweep: how far a disc of radius r sweeps along the unit (ux, uy)
     before a solid tile stops it (walls[w0:w1]: the union for r); MAXT if
@@ -397,7 +405,7 @@ def tile_sweep(solid, walls, w0, w1, ox, oy, x, y, ux, uy, r, limit):
     return d if best == math.inf or d < best else best
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def body_hit(w, o, ux, uy, target, target_template):
     """Sim._body_hit_cast: (the object hit or -1, the distance)."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
@@ -430,13 +438,13 @@ def body_hit(w, o, ux, uy, target, target_template):
     return hit, tmin
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def sweep(w, o, ux, uy):
     """Runtime.sweep for one direction (no target)."""
     return body_hit(w, o, ux, uy, -1, -1)[1]
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def beamcast(w, o, ux, uy):
     """Sim.beamcast."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
@@ -472,7 +480,7 @@ def beamcast(w, o, ux, uy):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def line_of_sight(w, a, b, hearing):
     """Sim.line_of_sight (hearing: Graphics.Sees' hearing radius)."""
     if a < 0 or b < 0:
@@ -493,7 +501,7 @@ def line_of_sight(w, a, b, hearing):
     return body_hit(w, a, ux, uy, b, -1)[0] == b
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def sees(w, a, b):
     """Sim.sees (closest's allVisible)."""
     if a < 0 or b < 0:
@@ -507,7 +515,7 @@ def sees(w, a, b):
 
 # --- the DSL's helpers (dsl.compiler's scalar forms) ---------------------------------------------
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def _unit(x, y):
     """(ux, uy, status): 0 ok, -1 |v|^2 < 1e-6, 1 NaN or infinite."""
     sq = x * x + y * y
@@ -519,14 +527,14 @@ def _unit(x, y):
     return x / n, y / n, 0
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def _fmin(a, b):
     if a != a or b != b:
         return NAN
     return a if a < b else b
 
 
-@njit(cache=True, inline="always", _nrt=False)
+@inline_kernel
 def raydist(w, me, x, y):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -534,7 +542,7 @@ def raydist(w, me, x, y):
     return sweep(w, me, ux, uy)
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def gap(w, me, x, y):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -553,7 +561,7 @@ def gap(w, me, x, y):
     return a if a > b else b
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def rundist(w, me, x, y, t):
     ux, uy, bad = _unit(x, y)
     if bad != 0:
@@ -602,7 +610,7 @@ def rundist(w, me, x, y, t):
     return _fmin(circ, _fmin(best, ray))
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def closest_t(w, origin, t, visible):
     """dsl.compiler._closest_t (Sim.closest_of's loop)."""
     if origin < 0 or not (0 <= t < w.tt.shape[0]):
@@ -623,7 +631,7 @@ def closest_t(w, origin, t, visible):
     return best
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def _next_candidate(w, origin, start, bd, visible, pure):
     """closest with a predicate: the next object from `start` to test (and
     its gap, pure only), in dsl.compiler._closest_p's order; -1 at the end."""
@@ -645,7 +653,7 @@ def _next_candidate(w, origin, start, bd, visible, pure):
 
 # --- the interpreter ---------------------------------------------------------------------------
 
-@njit(cache=True, _nrt=False)
+@kernel
 def run(code, consts, w, me, st, bd, lf, lk):
     """Execute `code` for object `me`: the value is left in st[:Program.width].
     Scratch, the caller's (the interpreter allocates nothing, so it runs
@@ -995,7 +1003,7 @@ def run(code, consts, w, me, st, bd, lf, lk):
         pc += 1 + _NOPS[op]
 
 
-@njit(cache=True, _nrt=False)
+@kernel
 def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
     """`run` reps times (benchmarks: the interpreter without Python's call)."""
     acc = 0.0
