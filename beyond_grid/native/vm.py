@@ -1,8 +1,9 @@
 """A numba interpreter for `dsl.bytecode` programs over a native state.
 
-`run(code, consts, world, me, binders)` executes one program (a policy, a
-sensor, a pure script) for object `me` and returns its value stack (the
-value is the first `Program.width` slots). Its results are the Python
+`run(code, consts, world, me, st, bd, lf, lk)` executes one program (a
+policy, a sensor, a pure script) for object `me`, leaving its value in
+st[:Program.width] (the arrays are a `Scratch`'s; `evaluate(prog, world,
+me)` wraps it and decodes the value). Its results are the Python
 engine's (`dsl.compiler`'s function run by `beyond_grid.engine.Sim`) bit
 for bit: the same formulas in the same order, IEEE float64, no fastmath
 (tests/test_native_vm.py compares them on recorded states of every game).
