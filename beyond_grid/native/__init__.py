@@ -1,5 +1,9 @@
 """The native engine's kernels (numba, IEEE float64: no fastmath, no parallel).
 
+`geometry`: a level's static tables (`NativeWorld`) and World's rays, tests
+and moves on them; `vm`: the interpreter for `dsl.bytecode` programs over a
+native state.
+
 Compiled once per machine into numba's on-disk cache. Where that cache goes:
 `NUMBA_CACHE_DIR` if set; else next to these sources when their folder is
 writable (numba's default); else a user cache, ~/.cache/beyond-grid/numba
