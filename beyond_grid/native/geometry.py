@@ -219,29 +219,9 @@ def clearance(grid, x, y):
 
 
 @njit(cache=True, nogil=True)
-def inside(grid, x, y, r, tol):
-    """World.inside."""
-    solid, ring, ox, oy = grid
-    H, W = solid.shape
-    r = r + tol
-    if clearance(grid, x, y) > r + 1e-6:
-        return False
-    u = x + ox
-    v = y + oy
-    j0 = max(int(math.floor(u - r)), 0)
-    j1 = min(int(math.ceil(u + r)) - 1, W - 1)
-    i0 = max(int(math.floor(v - r)), 0)
-    i1 = min(int(math.ceil(v + r)) - 1, H - 1)
-    for i in range(i0, i1 + 1):
-        for j in range(j0, j1 + 1):
-            if solid[i, j]:
-                return True
-    return False
-
-
-@njit(cache=True, nogil=True)
-def _cells_near(grid, x, y, reach):
-    """World._cells_near: the solid cells' centres within Chebyshev reach, rows then columns."""
+def _near_range(grid, x, y, reach):
+    """World._cells_near's window: the cells (i0..i1, j0..j1) within Chebyshev
+    reach of (x, y); its solid ones, rows then columns, are the cells near."""
     solid, ring, ox, oy = grid
     H, W = solid.shape
     u = x + ox
@@ -250,20 +230,64 @@ def _cells_near(grid, x, y, reach):
     j1 = min(int(math.ceil(u + reach)) - 1, W - 1)
     i0 = max(int(math.floor(v - reach)), 0)
     i1 = min(int(math.ceil(v + reach)) - 1, H - 1)
-    n = 0
+    return i0, i1, j0, j1
+
+
+@njit(cache=True, nogil=True)
+def inside(grid, x, y, r, tol):
+    """World.inside."""
+    solid = grid[0]
+    r = r + tol
+    if clearance(grid, x, y) > r + 1e-6:
+        return False
+    i0, i1, j0, j1 = _near_range(grid, x, y, r)
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
             if solid[i, j]:
-                n += 1
-    out = np.empty((n, 2))
-    n = 0
-    for i in range(i0, i1 + 1):
-        for j in range(j0, j1 + 1):
-            if solid[i, j]:
-                out[n, 0] = (j + 0.5) - ox
-                out[n, 1] = (i + 0.5) - oy
-                n += 1
-    return out
+                return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def bound_hit(px, py, ux, uy, r, half_w, half_h):
+    """movement.bound_hit."""
+    lo_x = -half_w + r
+    hi_x = half_w - r
+    lo_y = -half_h + r
+    hi_y = half_h - r
+    if px < lo_x or px > hi_x or py < lo_y or py > hi_y:
+        return 0.0
+    t = MAXT
+    if ux > 0.0:
+        t = (hi_x - px) / ux
+    elif ux < 0.0:
+        t = (lo_x - px) / ux
+    if uy > 0.0:
+        s = (hi_y - py) / uy
+        if s < t:
+            t = s
+    elif uy < 0.0:
+        s = (lo_y - py) / uy
+        if s < t:
+            t = s
+    return t
+
+
+@njit(cache=True, nogil=True)
+def ray_circle(px, py, ux, uy, r, qx, qy, rq):
+    """movement.ray_circle."""
+    mx = px - qx
+    my = py - qy
+    R = r + rq
+    b = 2.0 * (ux * mx + uy * my)
+    c = mx * mx + my * my - R * R
+    if c <= 0.0:
+        return -1.0 if b > 0.0 else 0.0
+    disc = b * b - 4.0 * c
+    if disc < 0.0:
+        return -1.0
+    t = (-b - math.sqrt(disc)) / 2.0
+    return -1.0 if t < 0.0 else t
 
 
 @njit(cache=True, nogil=True)
@@ -299,46 +323,58 @@ def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
 
 
 @njit(cache=True, nogil=True)
-def _near_pass(cells, px, py, ux, uy, r):
-    """World._near_pass: (found, best) over the cells, in order, strict <."""
+def _near_pass(grid, px, py, ux, uy, r):
+    """World._near_pass over World._cells_near(px, py, r + 0.1 + 1e-9):
+    (found, best), cells in order, strict <. Walks the grid in place (no
+    list of cells: this runs inside the VM, which allocates nothing)."""
+    solid, ring, ox, oy = grid
+    i0, i1, j0, j1 = _near_range(grid, px, py, r + NEAR_EXIT + 1e-9)
     found = False
     best = 0.0
-    for k in range(cells.shape[0]):
-        t = ray_box(px, py, ux, uy, r, cells[k, 0], cells[k, 1], 0.5, 0.5)
-        if t >= 0.0 and (not found or t < best):
-            best = t
-            found = True
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            if solid[i, j]:
+                t = ray_box(px, py, ux, uy, r, (j + 0.5) - ox, (i + 0.5) - oy, 0.5, 0.5)
+                if t >= 0.0 and (not found or t < best):
+                    best = t
+                    found = True
     return found, best
 
 
 @njit(cache=True, nogil=True)
-def _near_pass_many1(cells, px, py, U, V, r):
-    """One ray of World._near_pass_many (numpy's semantics): inf when no cell counts."""
+def _near_pass_many1(grid, px, py, U, V, r):
+    """One ray of World._near_pass_many (numpy's semantics) over the same
+    cells as `_near_pass`: inf when no cell counts."""
+    solid, ring, ox, oy = grid
+    i0, i1, j0, j1 = _near_range(grid, px, py, r + NEAR_EXIT + 1e-9)
     h = 0.5 + r
     zx = abs(U) < AXIS_EPS
     zy = abs(V) < AXIS_EPS
     safe_u = 1.0 if zx else U
     safe_v = 1.0 if zy else V
     best = math.inf
-    for k in range(cells.shape[0]):
-        cx = cells[k, 0]
-        cy = cells[k, 1]
-        a1 = (cx - h - px) / safe_u
-        a2 = (cx + h - px) / safe_u
-        b1 = (cy - h - py) / safe_v
-        b2 = (cy + h - py) / safe_v
-        tx1 = -math.inf if zx else _np_min(a1, a2)
-        tx2 = math.inf if zx else _np_max(a1, a2)
-        ty1 = -math.inf if zy else _np_min(b1, b2)
-        ty2 = math.inf if zy else _np_max(b1, b2)
-        out_x = zx and (px < cx - h or px > cx + h)
-        out_y = zy and (py < cy - h or py > cy + h)
-        enter = _np_max(tx1, ty1)
-        leave = _np_min(tx2, ty2)
-        if (not out_x) and (not out_y) and enter <= leave and leave > NEAR_EXIT:
-            t = _np_max(enter, 0.0)
-            if t < best:                 # no NaN here (excluded above): numpy's min
-                best = t
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            if not solid[i, j]:
+                continue
+            cx = (j + 0.5) - ox
+            cy = (i + 0.5) - oy
+            a1 = (cx - h - px) / safe_u
+            a2 = (cx + h - px) / safe_u
+            b1 = (cy - h - py) / safe_v
+            b2 = (cy + h - py) / safe_v
+            tx1 = -math.inf if zx else _np_min(a1, a2)
+            tx2 = math.inf if zx else _np_max(a1, a2)
+            ty1 = -math.inf if zy else _np_min(b1, b2)
+            ty2 = math.inf if zy else _np_max(b1, b2)
+            out_x = zx and (px < cx - h or px > cx + h)
+            out_y = zy and (py < cy - h or py > cy + h)
+            enter = _np_max(tx1, ty1)
+            leave = _np_min(tx2, ty2)
+            if (not out_x) and (not out_y) and enter <= leave and leave > NEAR_EXIT:
+                t = _np_max(enter, 0.0)
+                if t < best:                 # no NaN here (excluded above): numpy's min
+                    best = t
     return best
 
 
@@ -355,8 +391,7 @@ def sweep(grid, rad, x, y, ux, uy, r, limit):
         d = f * limit
         if d > NEAR_EXIT:
             return d
-    cells = _cells_near(grid, x, y, r + NEAR_EXIT + 1e-9)
-    found, best = _near_pass(cells, x, y, ux, uy, r)
+    found, best = _near_pass(grid, x, y, ux, uy, r)
     if found and best <= NEAR_EXIT:
         return best
     if limit <= NEAR_EXIT:
@@ -406,16 +441,14 @@ def sweep_many(grid, rad, x, y, ux, uy, r, limit):
                 nt += 1
     if nt == 0:
         return out
-    cells = _cells_near(grid, x, y, r + NEAR_EXIT + 1e-9)
     best = np.full(nt, math.inf)
-    if cells.shape[0] > 0:
-        for m in range(nt):
-            k = todo[m]
-            if nt <= 4:                  # the reference's scalar rule for a few rays
-                found, b = _near_pass(cells, x, y, ux[k], uy[k], r)
-                best[m] = b if found else math.inf
-            else:
-                best[m] = _near_pass_many1(cells, x, y, ux[k], uy[k], r)
+    for m in range(nt):
+        k = todo[m]
+        if nt <= 4:                      # the reference's scalar rule for a few rays
+            found, b = _near_pass(grid, x, y, ux[k], uy[k], r)
+            best[m] = b if found else math.inf
+        else:
+            best[m] = _near_pass_many1(grid, x, y, ux[k], uy[k], r)
     for m in range(nt):
         k = todo[m]
         b = best[m]
@@ -727,7 +760,8 @@ def radius_tables(solid: np.ndarray, r: float):
     return (np.ascontiguousarray(edges), start, flat, float(P), NX, NY)
 
 
-def _ring(solid: np.ndarray) -> np.ndarray:
+def ring_table(solid: np.ndarray) -> np.ndarray:
+    """World._ring_distance as geometry.clearance takes it."""
     from beyond_grid.world import _ring_distance
     return np.ascontiguousarray(_ring_distance(solid), dtype=np.int64)
 
@@ -746,7 +780,7 @@ class NativeWorld:
         self.ox = self.W / 2.0
         self.oy = self.H / 2.0
         self.any_solid = bool(self.solid.any())
-        self.grid = (self.solid, _ring(self.solid), self.ox, self.oy)
+        self.grid = (self.solid, ring_table(self.solid), self.ox, self.oy)
         self._rad: dict[float, tuple] = {}
         for r in radii:
             self.tables(float(r))
@@ -799,7 +833,8 @@ class NativeWorld:
 
 # --- compiling once ------------------------------------------------------------------------
 
-KERNELS = (edge_fraction, ray_fraction, clearance, inside, _cells_near, ray_box, _near_pass, _near_pass_many1,
+KERNELS = (edge_fraction, ray_fraction, clearance, inside, _near_range, bound_hit, ray_circle, ray_box,
+           _near_pass, _near_pass_many1,
            sweep, sweep_many, _normalize, sweep_circle_aabb, move_hits, sweep_circle_circle,
            sweep_circle_rounded_rect, move, _np_min, _np_max, _py_min, _py_max)
 COMPILE_ESTIMATE_S = 10       # measured cold: 6.5 s on a 2-core machine (0.2 s warm, from the cache)
@@ -828,7 +863,7 @@ def ensure_compiled() -> float:
         print(f"compiling the native engine, once: ~{COMPILE_ESTIMATE_S} s", file=sys.stderr, flush=True)
     solid = np.zeros((3, 3), dtype=bool)
     solid[1, 1] = True
-    grid = (solid, _ring(solid), 1.5, 1.5)
+    grid = (solid, ring_table(solid), 1.5, 1.5)
     rad = radius_tables(solid, 0.2)
     sweep(grid, rad, -1.0, -1.0, 1.0, 0.0, 0.2, 1.0)
     sweep_many(grid, rad, -1.0, -1.0, np.ones(2), np.zeros(2), 0.2, np.ones(2))
