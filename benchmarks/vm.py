@@ -35,6 +35,7 @@ import dsl  # noqa: E402
 from beyond_grid.engine import Sim  # noqa: E402
 from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.native import vm  # noqa: E402
+from beyond_grid.native.state import native_state, template_table  # noqa: E402
 from beyond_grid.registry import game_names  # noqa: E402
 from dsl import compiler  # noqa: E402
 from dsl.bytecode import compile_bytecode  # noqa: E402
@@ -93,10 +94,10 @@ def bench_game(name: str, n_states: int, n_cand: int, repeats: int) -> dict:
         texts.append(t)
     texts += candidates(spec, n_cand)
     states = record(game, n_states)
-    tt = vm.template_table(game)
+    tt = template_table(game)
     cases = []          # (fn, prog, sim, world, me)
     for s in states:
-        w = vm.native_world(game, s, tt)
+        w = native_state(game, s, tt)
         sim = Sim(game, s)
         for me in s.objects():
             if s.tpl[me] != game.player_index:

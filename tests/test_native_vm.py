@@ -22,6 +22,7 @@ import dsl
 from beyond_grid.engine import Sim
 from beyond_grid.engines import load_game
 from beyond_grid.native import vm
+from beyond_grid.native.state import M_SOLID, native_state, template_table
 from beyond_grid.registry import game_names
 from dsl.bytecode import UNSUPPORTED, compile_bytecode, disassemble
 from dsl.errors import DslError
@@ -213,9 +214,9 @@ def compare(game, states, progs):
         compiled.append((label, tpl, bc, fn))
     pairs = 0
     bad = []
-    tt = vm.template_table(game)
+    tt = template_table(game)
     for k, state in enumerate(states):
-        w = vm.native_world(game, state, tt)
+        w = native_state(game, state, tt)
         sim = Sim(game, state)
         objs = state.objects()
         for label, tpl, bc, fn in compiled:
@@ -254,6 +255,29 @@ def test_vm_matches_python_engine_exhaustive(name):
     assert not bad, f"{len(bad)} of {pairs} differ:\n{_report(bad)}"
 
 
+
+def test_native_state_views_the_state_and_types_alike():
+    """F, I, alive and surf are the State's own buffers; a level with solid
+    tiles gives the same numba type as one without (one compile of run);
+    action-typed storage is refused, not misread."""
+    import numba
+    from types import SimpleNamespace as NS
+    seen = set()
+    for name in ("ButtonCats", "Hide"):
+        game, states = recorded(name, 1, 1)
+        s = states[0]
+        w = native_state(game, s)
+        assert w.F is s._f and w.I is s._i and w.alive is s.alive
+        assert np.shares_memory(w.surf, s.surface)
+        assert (w.meta[M_SOLID] != 0.0) == (name == "Hide")
+        seen.add(numba.typeof(w))
+    assert len(seen) == 1, seen
+    sensor = NS(slot=0, type=Type.ACTION)
+    spec = NS(templates=[NS(name="A", sensors=[sensor], lets=[])])
+    with pytest.raises(ValueError, match="action-typed"):
+        native_state(NS(spec=spec), NS(capacity=1))
+
+
 # --- the bytecode compiler ---------------------------------------------------------------------------
 
 def test_every_rule_is_supported_or_listed():
@@ -280,3 +304,4 @@ def test_if_is_lazy_and_and_evaluates_both_sides():
     ops = [line.split()[1] for line in disassemble(prog)]
     assert ops.count("JMPF") == 1 and "AND" in ops and ops.index("AND") < ops.index("JMPF")
     assert prog.type is Type.ACTION and prog.width == 4
+

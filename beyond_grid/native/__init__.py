@@ -1,8 +1,8 @@
 """The native engine's kernels (numba, IEEE float64: no fastmath, no parallel).
 
 `geometry`: a level's static tables (`NativeWorld`) and World's rays, tests
-and moves on them; `vm`: the interpreter for `dsl.bytecode` programs over a
-native state.
+and moves on them; `state`: the native state (`NativeState`, built from a
+`State`); `vm`: the interpreter for `dsl.bytecode` programs over it.
 
 Compiled once per machine into numba's on-disk cache. Where that cache goes:
 `NUMBA_CACHE_DIR` if set; else next to these sources when their folder is

@@ -8,56 +8,34 @@ engine's (`dsl.compiler`'s function run by `beyond_grid.engine.Sim`) bit
 for bit: the same formulas in the same order, IEEE float64, no fastmath
 (tests/test_native_vm.py compares them on recorded states of every game).
 
-The native state (`NativeWorld`, built from a `State` by `native_world`):
-
-    F      float64 (9, CAP)  State._f: x, y, z, hx, hy, vx, vy, vz, hp
-    I      int64   (4, CAP)  State._i: tpl, stun, holder, equipped
-    alive  bool    (CAP,)
-    sto    float64 (CAP, S, 2)  storage: every sensor and let, by slot, as
-                             bytecode values (bools 0/1, objects ints, vectors 2)
-    tt     float64 (T, 7)    per template: r, box, hx, hy, speed, passable, blocks
-    meta   float64 (12,)     width, height, grid ox, oy, any blocker, any solid, n, ...
-    surf   uint32  (H, W)    surface tile code points (State.surface's own buffer)
-    solid  uint8   (H, W)    solid tiles
-    walls  float64 (E, 5)    per template radius: the union of grown solid tiles'
-                             edges (x0, y0, x1, y1, z), rows woff[t]:woff[t+1]
-    woff   int64   (T + 1,)
+The native state is `beyond_grid.native.state.NativeState` (its layout is
+documented there, built from a `State` by `native_state`).
 
 Ray kernels. `body_hit` is `Sim._body_hit_cast` (the arena's bounds, solid
-tiles, vision blockers, a target): its tile part, `tile_sweep`, is
-`World.sweep`'s rule (the inside test, the first entry into the union, the
-0.1 near pass cell by cell, the second entry), with the union's first entry
-computed as pybullet's `rayTestBatch` computes it on the wall mesh:
-`bullet_fraction` repeats Bullet's btTriangleRaycastCallback over each
-wall's two triangles in double precision. That one function is the seam
-for `beyond_grid.native.geometry` (the native geometry work): swap it and
-nothing else changes.
+tiles, vision blockers, a target): its parts are `beyond_grid.native.geometry`'s
+kernels (bound_hit, sweep: World.sweep with the exact ray rule, ray_box,
+ray_circle), the same code the native World runs, on the state's geometry
+tables (`state.grid(w)`, `state.rays(w, t)`).
 """
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from dsl.bytecode import OPCODES, OPERANDS
 from dsl.compiler import ROT_C, ROT_S
+from beyond_grid.native import geometry as G
+from beyond_grid.native.state import (FHX, FHY, FX, FY, IEQ, IHOLD, ITPL, M_BLOCKER, M_GOX, M_GOY, M_H,
+                                      M_HALF_H, M_HALF_W, M_N, M_SOLID, M_W, TBLOCK, TBOX, TR, TSPEED, THX,
+                                      THY, NativeState, grid, rays)
 from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, GAP_ANGLE,
                          MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
 
 assert ALIGNMENT_POWER == 0.25   # sqrt(sqrt(x)), as dsl.compiler
 
-# --- layout -----------------------------------------------------------------------------------
-FX, FY, FZ, FHX, FHY = 0, 1, 2, 3, 4          # rows of F (State._f's order)
-ITPL, ISTUN, IHOLD, IEQ = 0, 1, 2, 3          # rows of I (State._i's order)
-TR, TBOX, THX, THY, TSPEED, TPASS, TBLOCK = range(7)
-M_W, M_H, M_GOX, M_GOY, M_BLOCKER, M_SOLID, M_N, M_HALF_W, M_HALF_H, M_WOX, M_WOY = range(11)
-META = 12
-
-MAXT = 1e6
-NEAR_EXIT = 0.1          # World / Graphics.SweepCircle: a cell exited within 0.1 is ignored
-AXIS_EPS = 1e-4          # movement.RAY_AXIS_EPS
 HEARING = 0.75           # engine.HEARING
 VISION_COS = -1.0        # engine.VISION_COS
 GC = math.cos(GAP_ANGLE)
@@ -67,7 +45,7 @@ NAN = math.nan
 # Every function runs without numba's reference counting (_nrt=False): an
 # array argument costs two atomic operations a call otherwise, more than a
 # ray; so nothing here allocates (the caller's Scratch holds the working
-# arrays). The ray path is inlined (a NativeWorld argument is copied at a call).
+# arrays). The ray path is inlined (a NativeState argument is copied at a call).
 _KW: dict[str, Any] = {"cache": True, "_nrt": False}
 kernel = njit(**_KW)
 inline_kernel = njit(inline="always", **_KW)
@@ -137,19 +115,6 @@ LF = 4 + 2 * NUM_RAYS     # a loop frame: best, argmax x, y, candidate gap, 32 d
 LK = 5                    # index/candidate, has/origin, visible, pure, best object
 
 
-class NativeWorld(NamedTuple):
-    F: np.ndarray
-    I: np.ndarray
-    alive: np.ndarray
-    sto: np.ndarray
-    tt: np.ndarray
-    meta: np.ndarray
-    surf: np.ndarray
-    solid: np.ndarray
-    walls: np.ndarray
-    woff: np.ndarray
-
-
 # --- small geometry (engine.Sim / beyond_grid.movement, the same operations) ---------------------
 
 @inline_kernel
@@ -187,77 +152,6 @@ def body_gap(w, a, b):
 
 
 @inline_kernel
-def bound_hit(px, py, ux, uy, r, half_w, half_h):
-    lo_x = -half_w + r
-    hi_x = half_w - r
-    lo_y = -half_h + r
-    hi_y = half_h - r
-    if px < lo_x or px > hi_x or py < lo_y or py > hi_y:
-        return 0.0
-    t = MAXT
-    if ux > 0.0:
-        t = (hi_x - px) / ux
-    elif ux < 0.0:
-        t = (lo_x - px) / ux
-    if uy > 0.0:
-        s = (hi_y - py) / uy
-        if s < t:
-            t = s
-    elif uy < 0.0:
-        s = (lo_y - py) / uy
-        if s < t:
-            t = s
-    return t
-
-
-@inline_kernel
-def ray_circle(px, py, ux, uy, r, qx, qy, rq):
-    mx = px - qx
-    my = py - qy
-    R = r + rq
-    b = 2.0 * (ux * mx + uy * my)
-    c = mx * mx + my * my - R * R
-    if c <= 0.0:
-        return -1.0 if b > 0.0 else 0.0
-    disc = b * b - 4.0 * c
-    if disc < 0.0:
-        return -1.0
-    t = (-b - math.sqrt(disc)) / 2.0
-    return -1.0 if t < 0.0 else t
-
-
-@inline_kernel
-def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
-    ax = hx + r
-    ay = hy + r
-    if abs(ux) < AXIS_EPS:
-        if px < cx - ax or px > cx + ax:
-            return -1.0
-        tx1 = -math.inf
-        tx2 = math.inf
-    else:
-        tx1 = (cx - ax - px) / ux
-        tx2 = (cx + ax - px) / ux
-        if tx1 > tx2:
-            tx1, tx2 = tx2, tx1
-    if abs(uy) < AXIS_EPS:
-        if py < cy - ay or py > cy + ay:
-            return -1.0
-        ty1 = -math.inf
-        ty2 = math.inf
-    else:
-        ty1 = (cy - ay - py) / uy
-        ty2 = (cy + ay - py) / uy
-        if ty1 > ty2:
-            ty1, ty2 = ty2, ty1
-    t_enter = tx1 if tx1 > ty1 else ty1
-    t_exit = tx2 if tx2 < ty2 else ty2
-    if t_enter > t_exit or t_exit <= NEAR_EXIT:
-        return -1.0
-    return t_enter if t_enter > 0.0 else 0.0
-
-
-@inline_kernel
 def tile_index(u):
     """engine.tile_index: Helper.Round(u - 0.5), halves away from zero."""
     w = u - 0.5
@@ -268,144 +162,6 @@ def tile_index(u):
     return int(f)
 
 
-# --- solid tiles (World.sweep's rule) ---------------------------------------------------------------
-
-@inline_kernel
-def _cross(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
-
-@kernel
-def _triangle(fx, fy, fz, tx, ty, tz, ax, ay, az, bx, by, bz, cx, cy, cz, best):
-    """Bullet's btTriangleRaycastCallback::processTriangle (double precision):
-    the ray's fraction at the triangle (a, b, c) if it crosses it before
-    `best`, else `best`."""
-    n = _cross(bx - ax, by - ay, bz - az, cx - ax, cy - ay, cz - az)
-    nx, ny, nz = n[0], n[1], n[2]
-    dist = ax * nx + ay * ny + az * nz
-    da = nx * fx + ny * fy + nz * fz
-    da -= dist
-    db = nx * tx + ny * ty + nz * tz
-    db -= dist
-    if da * db >= 0.0:
-        return best
-    f = da / (da - db)
-    if not f < best:
-        return best
-    tol = (nx * nx + ny * ny + nz * nz) * -0.0001
-    s = 1.0 - f
-    px = s * fx + f * tx
-    py = s * fy + f * ty
-    pz = s * fz + f * tz
-    apx, apy, apz = ax - px, ay - py, az - pz
-    bpx, bpy, bpz = bx - px, by - py, bz - pz
-    c0 = _cross(apx, apy, apz, bpx, bpy, bpz)
-    if c0[0] * nx + c0[1] * ny + c0[2] * nz >= tol:
-        cpx, cpy, cpz = cx - px, cy - py, cz - pz
-        c1 = _cross(bpx, bpy, bpz, cpx, cpy, cpz)
-        if c1[0] * nx + c1[1] * ny + c1[2] * nz >= tol:
-            c2 = _cross(cpx, cpy, cpz, apx, apy, apz)
-            if c2[0] * nx + c2[1] * ny + c2[2] * nz >= tol:
-                return f
-    return best
-
-
-@kernel
-def bullet_fraction(walls, w0, w1, fx, fy, tx, ty):
-    """The fraction of the ray (fx, fy) -> (tx, ty) at its first crossing of
-    walls[w0:w1] (each a vertical quad (x0, y0) - (x1, y1) of height 2 around
-    its z, as two triangles, as World builds them), 1.0 if none: pybullet's
-    rayTestBatch on that mesh. THE SEAM for beyond_grid.native.geometry."""
-    best = 1.0
-    for k in range(w0, w1):
-        x0 = walls[k, 0]
-        y0 = walls[k, 1]
-        x1 = walls[k, 2]
-        y1 = walls[k, 3]
-        z = walls[k, 4]
-        # cheap rejection: both ends strictly on one side of the wall's line
-        # (Bullet then skips it too: da * db >= 0)
-        if x0 == x1:
-            if (fx - x0) * (tx - x0) > 0.0:
-                continue
-        elif (fy - y0) * (ty - y0) > 0.0:
-            continue
-        lo = z - 1.0
-        hi = z + 1.0
-        best = _triangle(fx, fy, z, tx, ty, z, x0, y0, lo, x1, y1, lo, x1, y1, hi, best)
-        best = _triangle(fx, fy, z, tx, ty, z, x0, y0, lo, x1, y1, hi, x0, y0, hi, best)
-    return best
-
-
-@kernel
-def _inside(solid, ox, oy, x, y, r):
-    r = r + 1e-9
-    H, W = solid.shape
-    u = x + ox
-    v = y + oy
-    j0 = max(math.floor(u - r), 0)
-    j1 = min(math.ceil(u + r) - 1, W - 1)
-    i0 = max(math.floor(v - r), 0)
-    i1 = min(math.ceil(v + r) - 1, H - 1)
-    for i in range(int(i0), int(i1) + 1):
-        for j in range(int(j0), int(j1) + 1):
-            if solid[i, j]:
-                return True
-    return False
-
-
-@kernel
-def _near_pass(solid, ox, oy, x, y, ux, uy, r):
-    """World._near_pass over World._cells_near(x, y, r + 0.1 + 1e-9): the
-    least per-cell entry, inf if none counts."""
-    reach = r + NEAR_EXIT + 1e-9
-    H, W = solid.shape
-    u = x + ox
-    v = y + oy
-    j0 = max(math.floor(u - reach), 0)
-    j1 = min(math.ceil(u + reach) - 1, W - 1)
-    i0 = max(math.floor(v - reach), 0)
-    i1 = min(math.ceil(v + reach) - 1, H - 1)
-    best = math.inf
-    for i in range(int(i0), int(i1) + 1):
-        for j in range(int(j0), int(j1) + 1):
-            if solid[i, j]:
-                t = ray_box(x, y, ux, uy, r, j + 0.5 - ox, i + 0.5 - oy, 0.5, 0.5)
-                if t >= 0.0 and t < best:
-                    best = t
-    return best
-
-
-@kernel
-def tile_sweep(solid, walls, w0, w1, ox, oy, x, y, ux, uy, r, limit):
-    """World.sweep: how far a disc of radius r sweeps along the unit (ux, uy)
-    before a solid tile stops it (walls[w0:w1]: the union for r); MAXT if
-    none within limit. (Arrays passed one by one, not the NativeWorld: numba
-    copies and reference-counts every array of an argument at each call.)"""
-    if not (limit > 0.0):
-        return MAXT
-    if not _inside(solid, ox, oy, x, y, r):
-        f = bullet_fraction(walls, w0, w1, x, y, x + ux * limit, y + uy * limit)
-        if not f < 1.0:
-            return MAXT
-        d = f * limit
-        if d > NEAR_EXIT:
-            return d
-    best = _near_pass(solid, ox, oy, x, y, ux, uy, r)
-    if best <= NEAR_EXIT:
-        return best
-    if limit <= NEAR_EXIT:
-        return MAXT if best == math.inf else best
-    sx = x + ux * NEAR_EXIT
-    sy = y + uy * NEAR_EXIT
-    rest = limit - NEAR_EXIT
-    f = bullet_fraction(walls, w0, w1, sx, sy, x + ux * limit, y + uy * limit)
-    if not f < 1.0:
-        return MAXT if best == math.inf else best
-    d = NEAR_EXIT + f * rest
-    return d if best == math.inf or d < best else best
-
-
 @inline_kernel
 def body_hit(w, o, ux, uy, target, target_template):
     """Sim._body_hit_cast: (the object hit or -1, the distance)."""
@@ -414,10 +170,9 @@ def body_hit(w, o, ux, uy, target, target_template):
     r = tt[t0, TR]
     px = F[FX, o]
     py = F[FY, o]
-    tmin = bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
+    tmin = G.bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
     if tmin > 0.0 and meta[M_SOLID] != 0.0:
-        tv = tile_sweep(w.solid, w.walls, w.woff[t0], w.woff[t0 + 1], meta[M_WOX], meta[M_WOY],
-                        px, py, ux, uy, r, tmin)
+        tv = G.sweep(grid(w), rays(w, t0), px, py, ux, uy, r, tmin)
         if tv < tmin:
             tmin = tv
     hit = -1
@@ -430,9 +185,9 @@ def body_hit(w, o, ux, uy, target, target_template):
             if not (tt[tj, TBLOCK] != 0.0 or tj == target_template or j == target):
                 continue
             if tt[tj, TBOX] != 0.0:
-                t = ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
+                t = G.ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
             else:
-                t = ray_circle(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, TR])
+                t = G.ray_circle(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, TR])
             if t >= 0.0 and t < tmin:
                 tmin = t
                 hit = j
@@ -452,7 +207,7 @@ def beamcast(w, o, ux, uy):
     r = tt[I[ITPL, o], TR]
     px = F[FX, o]
     py = F[FY, o]
-    tmin = bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
+    tmin = G.bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
     eq = I[IEQ, o]
     best = -1
     n = int(meta[M_N])
@@ -461,7 +216,7 @@ def beamcast(w, o, ux, uy):
             continue
         tj = I[ITPL, j]
         if tt[tj, TBOX] != 0.0:
-            t = ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
+            t = G.ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
         else:
             mx = px - F[FX, j]
             my = py - F[FY, j]
@@ -1014,97 +769,7 @@ def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
     return acc
 
 
-# --- building the native state from the Python engine's ------------------------------------------
-
-_WALLS: dict = {}        # (id(world), radii) -> (walls, woff): static per level
-
-
-def _encode(value, t) -> tuple[float, float]:
-    """A storage value as bytecode slots (dsl.bytecode's layout)."""
-    if value is None:
-        return 0.0, 0.0
-    name = getattr(t, "value", str(t))
-    if name == "vector":
-        return float(value[0]), float(value[1])
-    if name == "tile":
-        return (float(ord(value)) if value else 0.0), 0.0
-    return float(value), 0.0
-
-
-def template_table(game) -> np.ndarray:
-    tt = np.zeros((len(game.T), 7))
-    for k, t in enumerate(game.T):
-        tt[k] = (t.r, float(t.box), t.hx, t.hy, t.speed, float(t.passable), float(t.blocks))
-    return tt
-
-
-def _walls(game, world) -> tuple[np.ndarray, np.ndarray]:
-    radii = tuple(t.r for t in game.T)
-    key = (id(world), radii)
-    got = _WALLS.get(key)
-    if got is not None and got[0] is world:
-        return got[1], got[2]
-    from beyond_grid.world import union_edges
-    rows: list = []
-    woff = np.zeros(len(radii) + 1, dtype=np.int64)
-    if world is not None and world.any_solid:
-        H, W = world.solid.shape
-        ox, oy = W / 2.0, H / 2.0
-        for k, r in enumerate(radii):
-            z = world._ensure_body(r)        # the height pybullet's rays for radius r run at
-            for (u0, v0, u1, v1) in union_edges(world.solid, r):
-                rows.append((u0 - ox, v0 - oy, u1 - ox, v1 - oy, z))
-            woff[k + 1] = len(rows)
-    else:
-        woff[:] = 0
-    walls = np.array(rows, dtype=np.float64).reshape(-1, 5)
-    if len(_WALLS) > 64:
-        _WALLS.clear()
-    _WALLS[key] = (world, walls, woff)
-    return walls, woff
-
-
-def native_world(game, state, tt: np.ndarray | None = None) -> NativeWorld:
-    """The native view of `state` (between frames: its arrays complete) of
-    the Python engine's `game` (beyond_grid.engine.Game). The arrays of F, I,
-    alive and surf are the state's own (no copy); storage is encoded."""
-    spec = game.spec
-    cap = state.capacity
-    types = []
-    nslots = 1
-    for t in spec.templates:
-        ty: dict[int, object] = {s.slot: s.type for s in t.sensors}
-        ty.update({v.slot: v.type for v in t.lets})
-        types.append(ty)
-        nslots = max(nslots, max(ty, default=-1) + 1)
-    sto = np.zeros((cap, nslots, 2))
-    for o in range(state.n):
-        vals = state.storage[o]
-        if not state.alive[o] or vals is None:
-            continue
-        ty = types[int(state.tpl[o])]
-        for slot, v in enumerate(vals):
-            sto[o, slot] = _encode(v, ty.get(slot))
-    world = state.world
-    solid = (np.ascontiguousarray(world.solid, dtype=np.uint8) if world is not None
-             else np.zeros((1, 1), dtype=np.uint8))
-    walls, woff = _walls(game, world)
-    meta = np.zeros(META)
-    meta[M_W] = game.width
-    meta[M_H] = game.height
-    meta[M_GOX] = game.grid_ox
-    meta[M_GOY] = game.grid_oy
-    meta[M_BLOCKER] = float(game.any_blocker)
-    meta[M_SOLID] = float(world is not None and world.any_solid)
-    meta[M_N] = state.n
-    meta[M_HALF_W] = 0.5 * game.width
-    meta[M_HALF_H] = 0.5 * game.height
-    meta[M_WOX] = solid.shape[1] / 2.0
-    meta[M_WOY] = solid.shape[0] / 2.0
-    surf = np.ascontiguousarray(state.surface).view(np.uint32)
-    return NativeWorld(state._f, state._i, state.alive, sto,
-                       template_table(game) if tt is None else tt, meta, surf, solid, walls, woff)
-
+# --- calling from Python ----------------------------------------------------------------------------
 
 class Scratch:
     """The interpreter's working arrays, reused from call to call."""
@@ -1128,7 +793,7 @@ class Scratch:
 _SCRATCH = [Scratch()]
 
 
-def evaluate(prog, w: NativeWorld, me: int, binders=(), scratch: Scratch | None = None) -> tuple:
+def evaluate(prog, w: NativeState, me: int, binders=(), scratch: Scratch | None = None) -> tuple:
     """The program's value for `me`, as dsl.compiler's function gives it
     (bools, floats, vectors, objects, actions (bnf, use, vx, vy))."""
     sc = scratch or _SCRATCH[0]

@@ -1,0 +1,220 @@
+"""The native state: one layout for the native kernels (the interpreter,
+`vm`, runs on it; its geometry fields are `geometry`'s tables), built from
+the Python engine's `State` by `native_state`.
+
+`NativeState` is a NamedTuple of arrays (numba takes it as a struct; no
+Python object reaches a kernel). Between frames its F, I, alive and surf are
+the `State`'s own buffers (no copy: a kernel writing them writes the
+State); the rest is built (storage encoded) or static per level (cached).
+
+    field  dtype   shape          contents
+    F      float64 (9, CAP)       State._f: x, y, z, heading x, y, velocity x,
+                                  y, z, hp (rows FX FY FHX FHY are read)
+    I      int64   (4, CAP)       State._i: template, stun, holder, equipped
+                                  (-1: none; rows ITPL IHOLD IEQ are read)
+    alive  bool    (CAP,)         State.alive
+    sto    float64 (CAP, S, 2)    storage: every sensor and let of an object by
+                                  slot, as bytecode values (`encode`: bools 0/1,
+                                  objects and templates as ints, -1 none; a
+                                  vector in both columns; a tile its code point;
+                                  no action-typed slots: `native_state` raises)
+    tt     float64 (T, 6)         per template, columns TR TBOX THX THY TSPEED
+                                  TBLOCK (radius, is a box, half sizes, speed,
+                                  blocks vision)
+    meta   float64 (META,)        M_W M_H: arena size; M_GOX M_GOY: the surface
+                                  grid's origin (engine.tile_index's offsets);
+                                  M_BLOCKER: any template blocks vision;
+                                  M_SOLID: the level has solid tiles; M_N:
+                                  State.n (objects 0..n-1 exist or existed);
+                                  M_HALF_W M_HALF_H: half the arena; M_WOX M_WOY:
+                                  the solid grid's origin (World's W/2, H/2)
+    surf   uint32  (H, W)         surface tile code points (State.surface's buffer)
+    solid  bool    (GH, GW)       solid tiles (World.solid; (1, 1) False if none)
+    ring   int64   (GH, GW)       World's ring distance (geometry.clearance's table)
+    redge  float64 (E, 7)         the exact ray rule's edges (`world.edge_table`)
+    rstart int64   (C,)           per padded tile, its edges' start in rlist (CSR)
+    rlist  int64   (L,)           edge indices, local to one radius's rows
+    rgeo   int64   (T, RG)        per template (by its radius): rows of the three
+                                  above, R_E0:R_E1, R_S0:R_S1, R_L0:R_L1, and the
+                                  padded grid's R_P, R_NX, R_NY
+
+The last six are `beyond_grid.native.geometry`'s tables: `grid(w)` is its
+(solid, ring, ox, oy) and `rays(w, t)` its per-radius tuple for template t
+(`geometry.radius_tables`), the arguments of geometry.sweep / move / inside.
+Templates of one radius share rows.
+"""
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+
+from beyond_grid import state as _state
+from beyond_grid.native import geometry
+
+# the rows of F and I the kernels read: State._f's and State._i's order (checked)
+FX, FY, FHX, FHY = 0, 1, 3, 4
+ITPL, IHOLD, IEQ = 0, 2, 3
+assert [_state._FLOATS[k] for k in (FX, FY, FHX, FHY)] == ["x", "y", "hx", "hy"]
+assert [_state._INTS[k] for k in (ITPL, IHOLD, IEQ)] == ["tpl", "holder", "equipped"]
+
+# columns of tt
+TR, TBOX, THX, THY, TSPEED, TBLOCK = range(6)
+TT = 6
+
+# fields of meta
+M_W, M_H, M_GOX, M_GOY, M_BLOCKER, M_SOLID, M_N, M_HALF_W, M_HALF_H, M_WOX, M_WOY = range(11)
+META = 11
+
+# columns of rgeo
+R_E0, R_E1, R_S0, R_S1, R_L0, R_L1, R_P, R_NX, R_NY = range(9)
+RG = 9
+
+
+class NativeState(NamedTuple):
+    F: np.ndarray
+    I: np.ndarray
+    alive: np.ndarray
+    sto: np.ndarray
+    tt: np.ndarray
+    meta: np.ndarray
+    surf: np.ndarray
+    solid: np.ndarray
+    ring: np.ndarray
+    redge: np.ndarray
+    rstart: np.ndarray
+    rlist: np.ndarray
+    rgeo: np.ndarray
+
+
+# --- geometry's arguments from a NativeState (inlined: building a tuple of views costs nothing) ---
+
+_KW: dict[str, Any] = {"cache": True, "_nrt": False, "inline": "always"}
+
+
+@njit(**_KW)
+def grid(w):
+    """geometry's grid: (solid, ring, ox, oy)."""
+    return w.solid, w.ring, w.meta[M_WOX], w.meta[M_WOY]
+
+
+@njit(**_KW)
+def rays(w, t):
+    """geometry's ray tables for template t's radius (geometry.radius_tables)."""
+    g = w.rgeo
+    return (w.redge[g[t, R_E0]:g[t, R_E1]], w.rstart[g[t, R_S0]:g[t, R_S1]], w.rlist[g[t, R_L0]:g[t, R_L1]],
+            float(g[t, R_P]), g[t, R_NX], g[t, R_NY])
+
+
+# --- building ----------------------------------------------------------------------------------
+
+def template_table(game) -> np.ndarray:
+    """tt for `game` (beyond_grid.engine.Game)."""
+    tt = np.zeros((len(game.T), TT))
+    for k, t in enumerate(game.T):
+        tt[k] = (t.r, float(t.box), t.hx, t.hy, t.speed, float(t.blocks))
+    return tt
+
+
+def encode(value, t) -> tuple[float, float]:
+    """A storage value of DSL type t as its two slots (dsl.bytecode's layout)."""
+    if value is None:
+        return 0.0, 0.0
+    name = getattr(t, "value", str(t))
+    if name == "vector":
+        return float(value[0]), float(value[1])
+    if name == "tile":
+        return (float(ord(value)) if value else 0.0), 0.0
+    return float(value), 0.0
+
+
+_STATIC: dict = {}       # (id(world), radii) -> (world, tables): static per level
+
+
+def static_tables(game, world) -> tuple[np.ndarray, ...]:
+    """(solid, ring, redge, rstart, rlist, rgeo) for `world` (a level's
+    beyond_grid.world.World, or None) and game's template radii; cached."""
+    radii = tuple(float(t.r) for t in game.T)
+    key = (id(world), radii)
+    got = _STATIC.get(key)
+    if got is not None and got[0] is world:
+        return got[1]
+    rgeo = np.zeros((len(radii), RG), dtype=np.int64)
+    if world is None or not world.any_solid:
+        solid = np.zeros((1, 1), dtype=np.bool_)
+        ring = np.zeros((1, 1), dtype=np.int64)
+        redge = np.zeros((0, 7))
+        rstart = np.zeros(1, dtype=np.int64)
+        rlist = np.zeros(0, dtype=np.int64)
+        rgeo[:, R_S1] = 1
+        rgeo[:, R_NX] = rgeo[:, R_NY] = 1
+    else:
+        # a writable copy: World's grid is read-only, and numba types a read-only
+        # array apart (every kernel would be compiled a second time for solid levels)
+        solid = np.array(world.solid, dtype=np.bool_, order="C")
+        ring = geometry.ring_table(solid)
+        edges, starts, lists = [], [], []
+        ne = ns = nl = 0
+        rows: dict[float, np.ndarray] = {}
+        for k, r in enumerate(radii):
+            row = rows.get(r)
+            if row is None:
+                e, s, li, P, NX, NY = geometry.radius_tables(solid, r)
+                row = rows[r] = np.array((ne, ne + len(e), ns, ns + len(s), nl, nl + len(li), int(P), NX, NY))
+                edges.append(e)
+                starts.append(s)
+                lists.append(li)
+                ne, ns, nl = ne + len(e), ns + len(s), nl + len(li)
+            rgeo[k] = row
+        redge = np.ascontiguousarray(np.concatenate(edges).reshape(-1, 7))
+        rstart = np.ascontiguousarray(np.concatenate(starts), dtype=np.int64)
+        rlist = np.ascontiguousarray(np.concatenate(lists), dtype=np.int64)
+    tables = (solid, ring, redge, rstart, rlist, rgeo)
+    if len(_STATIC) > 64:
+        _STATIC.clear()
+    _STATIC[key] = (world, tables)
+    return tables
+
+
+def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
+    """The native view of `state` (between frames: its arrays complete) of
+    the Python engine's `game` (beyond_grid.engine.Game); tt: its
+    `template_table`, when the caller keeps one."""
+    spec = game.spec
+    cap = state.capacity
+    types = []
+    nslots = 1
+    for t in spec.templates:
+        ty: dict[int, object] = {s.slot: s.type for s in t.sensors}
+        ty.update({v.slot: v.type for v in t.lets})
+        for slot, typ in ty.items():
+            if getattr(typ, "value", str(typ)) == "action":      # 4 wide: sto holds 2
+                raise ValueError(f"{t.name}: storage slot {slot} is action-typed (not in the native layout)")
+        types.append(ty)
+        nslots = max(nslots, max(ty, default=-1) + 1)
+    sto = np.zeros((cap, nslots, 2))
+    for o in range(state.n):
+        vals = state.storage[o]
+        if not state.alive[o] or vals is None:
+            continue
+        ty = types[int(state.tpl[o])]
+        for slot, v in enumerate(vals):
+            sto[o, slot] = encode(v, ty.get(slot))
+    world = state.world
+    solid, ring, redge, rstart, rlist, rgeo = static_tables(game, world)
+    meta = np.zeros(META)
+    meta[M_W] = game.width
+    meta[M_H] = game.height
+    meta[M_GOX] = game.grid_ox
+    meta[M_GOY] = game.grid_oy
+    meta[M_BLOCKER] = float(game.any_blocker)
+    meta[M_SOLID] = float(world is not None and world.any_solid)
+    meta[M_N] = state.n
+    meta[M_HALF_W] = 0.5 * game.width
+    meta[M_HALF_H] = 0.5 * game.height
+    meta[M_WOX] = solid.shape[1] / 2.0
+    meta[M_WOY] = solid.shape[0] / 2.0
+    surf = np.ascontiguousarray(state.surface).view(np.uint32)
+    return NativeState(state._f, state._i, state.alive, sto, template_table(game) if tt is None else tt, meta,
+                       surf, solid, ring, redge, rstart, rlist, rgeo)
