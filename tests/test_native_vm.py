@@ -13,12 +13,14 @@ whatever its payload: the Python engine makes NaN both ways).
 from __future__ import annotations
 
 import functools
+import math
 import struct
 
 import numpy as np
 import pytest
 
 import dsl
+from beyond_grid import movement as mv
 from beyond_grid.engine import Sim
 from beyond_grid.engines import load_game
 from beyond_grid.native import vm
@@ -305,3 +307,76 @@ def test_if_is_lazy_and_and_evaluates_both_sides():
     assert ops.count("JMPF") == 1 and "AND" in ops and ops.index("AND") < ops.index("JMPF")
     assert prog.type is Type.ACTION and prog.width == 4
 
+
+# --- the wall-end band ---------------------------------------------------------------------------
+
+TILE_GAMES = ("Hide", "Seek", "Lawnmower", "Vacuum", "Pathfinding")
+BAND_OFFSETS = (0.0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-7, -1e-7, 1e-5, -1e-5, 1e-4, -1e-4, 2e-4, -2e-4,
+                3.5e-4, -3.5e-4, 5e-4, -5e-4)
+
+
+def band_states(game, base, n: int, seed: int):
+    """Copies of `base` with the player placed so that its heading's ray
+    passes within 5e-4 of a wall end of the union for its radius (the band
+    where pybullet's answer and the exact rule's may differ, see
+    beyond_grid.world): two of three aimed past a union vertex from a random
+    open point, one running along a wall's line, a hair to either side,
+    toward its end (as tests/test_native_geometry.py's band rays). Also the
+    number of them whose first cast pybullet answers with a vertex's marker
+    (the reference then takes the exact rule's fraction)."""
+    from beyond_grid.world import pybullet
+    rs = np.random.default_rng(seed)
+    w = base.world
+    p = next(o for o in base.objects() if base.tpl[o] == game.player_index)
+    r = game.T[game.player_index].r
+    geo = w._ensure_body(r)
+    hw, hh = 0.5 * game.width - r, 0.5 * game.height - r
+    out = []
+    rays = []
+    while len(out) < n:
+        off = BAND_OFFSETS[rs.integers(len(BAND_OFFSETS))]
+        if len(out) % 3 < 2:
+            v = rs.integers(len(geo.vx))
+            x, y = float(rs.uniform(-hw, hw)), float(rs.uniform(-hh, hh))
+            L = math.hypot(geo.vx[v] - x, geo.vy[v] - y)
+            if L < 0.3:
+                continue
+            a = math.atan2(geo.vy[v] - y, geo.vx[v] - x) + off / L
+            ux, uy = math.cos(a), math.sin(a)
+        else:
+            kind, c, lo, hi = geo.table[rs.integers(len(geo.table))][:4]
+            end = lo if rs.random() < 0.5 else hi
+            back = float(rs.uniform(0.2, 3.0)) * (1.0 if end == lo else -1.0)
+            if kind == 0.0:                 # along x = c toward its end at y = end
+                x, y, ux, uy = c + off, end - back, 0.0, math.copysign(1.0, back)
+            else:
+                x, y, ux, uy = end - back, c + off, math.copysign(1.0, back), 0.0
+        if not (-hw <= x <= hw and -hh <= y <= hh) or w.inside(x, y, r):
+            continue
+        s = base.copy()
+        s.x[p], s.y[p], s.hx[p], s.hy[p] = x, y, ux, uy
+        out.append(s)
+        lim = mv.bound_hit(x, y, ux, uy, r, 0.5 * game.width, 0.5 * game.height)
+        rays.append((x, y, x + ux * lim, y + uy * lim))
+    q = np.array(rays)
+    z = np.full(len(q), geo.z)
+    hits = pybullet().rayTestBatch(np.stack([q[:, 0], q[:, 1], z], 1), np.stack([q[:, 2], q[:, 3], z], 1),
+                                   physicsClientId=w._client)
+    return out, sum(h[0] == geo.marker for h in hits)
+
+
+BAND_PROGRAMS = ("(raydist (dir self))", "(maxDirection (raydist #0))", "(maxDirection (* (raydist #0) (gap #0)))",
+                 "(if (< (raydist (dir self)) 1.0) (turn (left (dir self))) (go (dir self)))")
+
+
+@pytest.mark.parametrize("name", TILE_GAMES)
+def test_vm_rays_in_the_wall_end_band(name):
+    game, states = recorded(name, 1, 1)
+    penv = game.spec.player_template.env(effects=False)
+    texts = list(BAND_PROGRAMS) + [f"(rundist (dir self) {t.name})" for t in game.spec.templates]
+    progs = [("band", game.player_index, dsl.parse(t), penv, None) for t in texts]
+    band, marked = band_states(game, states[0], 60, 11)
+    pairs, skipped, bad = compare(game, band, progs)
+    assert not skipped
+    assert not bad, f"{len(bad)} of {pairs} differ:\n{_report(bad)}"
+    assert marked >= 10, marked          # the band is reached, not just approached
