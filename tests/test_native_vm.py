@@ -380,3 +380,20 @@ def test_vm_rays_in_the_wall_end_band(name):
     assert not skipped
     assert not bad, f"{len(bad)} of {pairs} differ:\n{_report(bad)}"
     assert marked >= 10, marked          # the band is reached, not just approached
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", TILE_GAMES)
+def test_vm_rays_in_the_wall_end_band_exhaustive(name):
+    game, states = recorded(name, 6, 60, seeds=3)
+    penv = game.spec.player_template.env(effects=False)
+    texts = list(BAND_PROGRAMS) + [f"(rundist (dir self) {t.name})" for t in game.spec.templates]
+    progs = [("band", game.player_index, dsl.parse(t), penv, None) for t in texts]
+    marked = 0
+    for k, base in enumerate(states):
+        band, m = band_states(game, base, 300, 100 + k)
+        n, skipped, bad = compare(game, band, progs)
+        assert not skipped
+        assert not bad, f"base {k}: {len(bad)} of {n} differ:\n{_report(bad)}"
+        marked += m
+    assert marked >= 100 * len(states), marked
