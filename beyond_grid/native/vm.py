@@ -1,0 +1,820 @@
+"""A numba interpreter for `dsl.bytecode` programs over a native state.
+
+`run(code, consts, world, me, st, bd, lf, lk)` executes one program (a
+policy, a sensor, a pure script) for object `me`, leaving its value in
+st[:Program.width] (the arrays are a `Scratch`'s; `evaluate(prog, world,
+me)` wraps it and decodes the value). Its results are the Python
+engine's (`dsl.compiler`'s function run by `beyond_grid.engine.Sim`) bit
+for bit: the same formulas in the same order, IEEE float64, no fastmath
+(tests/test_native_vm.py compares them on recorded states of every game).
+
+The native state is `beyond_grid.native.state.NativeState` (its layout is
+documented there, built from a `State` by `native_state`).
+
+Ray kernels. `body_hit` is `Sim._body_hit_cast` (the arena's bounds, solid
+tiles, vision blockers, a target): its parts are `beyond_grid.native.geometry`'s
+kernels (bound_hit, sweep: World.sweep with the exact ray rule, ray_box,
+ray_circle), the same code the native World runs, on the state's geometry
+tables (`state.grid(w)`, `state.rays(w, t)`).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from dsl.bytecode import OPCODES, OPERANDS
+from dsl.compiler import ROT_C, ROT_S
+from beyond_grid.native import geometry as G
+from beyond_grid.native.state import (FHX, FHY, FX, FY, IEQ, IHOLD, ITPL, M_BLOCKER, M_GOX, M_GOY, M_H,
+                                      M_HALF_H, M_HALF_W, M_N, M_SOLID, M_W, TBLOCK, TBOX, TR, TSPEED, THX,
+                                      THY, NativeState, grid, rays)
+from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, GAP_ANGLE,
+                         MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
+
+assert ALIGNMENT_POWER == 0.25   # sqrt(sqrt(x)), as dsl.compiler
+
+HEARING = 0.75           # engine.HEARING
+VISION_COS = -1.0        # engine.VISION_COS
+GC = math.cos(GAP_ANGLE)
+GS = math.sin(GAP_ANGLE)
+NAN = math.nan
+
+# Every function runs without numba's reference counting (_nrt=False): an
+# array argument costs two atomic operations a call otherwise, more than a
+# ray; so nothing here allocates (the caller's Scratch holds the working
+# arrays). The ray path is inlined (a NativeState argument is copied at a call).
+_KW: dict[str, Any] = {"cache": True, "_nrt": False}
+kernel = njit(**_KW)
+inline_kernel = njit(inline="always", **_KW)
+
+_ROT_C = np.ascontiguousarray(ROT_C, dtype=np.float64)
+_ROT_S = np.ascontiguousarray(ROT_S, dtype=np.float64)
+
+# opcodes as module constants (numba freezes globals at compile time)
+HALT = OPCODES["HALT"]
+PUSH = OPCODES["PUSH"]
+SELF = OPCODES["SELF"]
+LOAD = OPCODES["LOAD"]
+BIND = OPCODES["BIND"]
+POP = OPCODES["POP"]
+JMP = OPCODES["JMP"]
+JMPF = OPCODES["JMPF"]
+PASS = OPCODES["PASS"]
+MUL = OPCODES["MUL"]
+ADD = OPCODES["ADD"]
+SUB = OPCODES["SUB"]
+NEG = OPCODES["NEG"]
+SQUARE = OPCODES["SQUARE"]
+X2 = OPCODES["X2"]
+LESS = OPCODES["LESS"]
+EQ = OPCODES["EQ"]
+NOT = OPCODES["NOT"]
+AND = OPCODES["AND"]
+OR = OPCODES["OR"]
+DOT = OPCODES["DOT"]
+ALIGNMENT = OPCODES["ALIGNMENT"]
+ALIGNED = OPCODES["ALIGNED"]
+VADD = OPCODES["VADD"]
+VSUB = OPCODES["VSUB"]
+MULFV = OPCODES["MULFV"]
+X2V = OPCODES["X2V"]
+LEFT = OPCODES["LEFT"]
+RIGHT = OPCODES["RIGHT"]
+DIR = OPCODES["DIR"]
+TO = OPCODES["TO"]
+FROM = OPCODES["FROM"]
+GO = OPCODES["GO"]
+TURN = OPCODES["TURN"]
+GOTO = OPCODES["GOTO"]
+USE = OPCODES["USE"]
+DISTANCE = OPCODES["DISTANCE"]
+NEAR = OPCODES["NEAR"]
+SEES = OPCODES["SEES"]
+EQUIPPED = OPCODES["EQUIPPED"]
+HOLDER = OPCODES["HOLDER"]
+GETTPL = OPCODES["GETTPL"]
+AMOUNT = OPCODES["AMOUNT"]
+CLOSEST_T = OPCODES["CLOSEST_T"]
+BEAMCAST = OPCODES["BEAMCAST"]
+RAYDIST = OPCODES["RAYDIST"]
+GAP = OPCODES["GAP"]
+RUNDIST = OPCODES["RUNDIST"]
+TILE = OPCODES["TILE"]
+MD_INIT = OPCODES["MD_INIT"]
+MD_NEXT = OPCODES["MD_NEXT"]
+CP_INIT = OPCODES["CP_INIT"]
+CP_NEXT = OPCODES["CP_NEXT"]
+_NOPS = np.array(OPERANDS, dtype=np.int64)
+TILE_E = float(ord("E"))
+MAX_LOOPS = 16
+MAX_BINDERS = 32
+LF = 4 + 2 * NUM_RAYS     # a loop frame: best, argmax x, y, candidate gap, 32 dx, 32 dy
+LK = 5                    # index/candidate, has/origin, visible, pure, best object
+
+
+# --- small geometry (engine.Sim / beyond_grid.movement, the same operations) ---------------------
+
+@inline_kernel
+def body_gap(w, a, b):
+    F, I, tt = w.F, w.I, w.tt
+    ta = I[ITPL, a]
+    tb = I[ITPL, b]
+    abox = tt[ta, TBOX] != 0.0
+    bbox = tt[tb, TBOX] != 0.0
+    if not abox:
+        if not bbox:
+            dx = F[FX, a] - F[FX, b]
+            dy = F[FY, a] - F[FY, b]
+            return math.sqrt(dx * dx + dy * dy) - tt[ta, TR] - tt[tb, TR]
+        cx, cy, r = F[FX, a], F[FY, a], tt[ta, TR]
+        rx, ry, hx, hy = F[FX, b], F[FY, b], tt[tb, THX], tt[tb, THY]
+    elif bbox:
+        ax, ay, bx, by = F[FX, a], F[FY, a], F[FX, b], F[FY, b]
+        g1 = bx - tt[tb, THX] - ax - tt[ta, THX]
+        g2 = ax - tt[ta, THX] - bx - tt[tb, THX]
+        g3 = by - tt[tb, THY] - ay - tt[ta, THY]
+        g4 = ay - tt[ta, THY] - by - tt[tb, THY]
+        g = g1 if g1 > g2 else g2
+        if g3 > g:
+            g = g3
+        return g4 if g4 > g else g
+    else:
+        cx, cy, r = F[FX, b], F[FY, b], tt[tb, TR]
+        rx, ry, hx, hy = F[FX, a], F[FY, a], tt[ta, THX], tt[ta, THY]
+    kx = rx - hx if cx < rx - hx else (rx + hx if cx > rx + hx else cx)
+    ky = ry - hy if cy < ry - hy else (ry + hy if cy > ry + hy else cy)
+    dx = cx - kx
+    dy = cy - ky
+    return math.sqrt(dx * dx + dy * dy) - r
+
+
+@inline_kernel
+def tile_index(u):
+    """engine.tile_index: Helper.Round(u - 0.5), halves away from zero."""
+    w = u - 0.5
+    f = math.floor(w)
+    frac = w - f
+    if frac > 0.5 or (frac == 0.5 and w > 0.0):
+        return int(f) + 1
+    return int(f)
+
+
+@inline_kernel
+def body_hit(w, o, ux, uy, target, target_template):
+    """Sim._body_hit_cast: (the object hit or -1, the distance)."""
+    F, I, tt, meta = w.F, w.I, w.tt, w.meta
+    t0 = I[ITPL, o]
+    r = tt[t0, TR]
+    px = F[FX, o]
+    py = F[FY, o]
+    tmin = G.bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
+    if tmin > 0.0 and meta[M_SOLID] != 0.0:
+        tv = G.sweep(grid(w), rays(w, t0), px, py, ux, uy, r, tmin)
+        if tv < tmin:
+            tmin = tv
+    hit = -1
+    if target >= 0 or target_template >= 0 or meta[M_BLOCKER] != 0.0:
+        n = int(meta[M_N])
+        for j in range(n):
+            if not w.alive[j]:
+                continue
+            tj = I[ITPL, j]
+            if not (tt[tj, TBLOCK] != 0.0 or tj == target_template or j == target):
+                continue
+            if tt[tj, TBOX] != 0.0:
+                t = G.ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
+            else:
+                t = G.ray_circle(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, TR])
+            if t >= 0.0 and t < tmin:
+                tmin = t
+                hit = j
+    return hit, tmin
+
+
+@inline_kernel
+def sweep(w, o, ux, uy):
+    """Runtime.sweep for one direction (no target)."""
+    return body_hit(w, o, ux, uy, -1, -1)[1]
+
+
+@kernel
+def beamcast(w, o, ux, uy):
+    """Sim.beamcast."""
+    F, I, tt, meta = w.F, w.I, w.tt, w.meta
+    r = tt[I[ITPL, o], TR]
+    px = F[FX, o]
+    py = F[FY, o]
+    tmin = G.bound_hit(px, py, ux, uy, r, meta[M_HALF_W], meta[M_HALF_H])
+    eq = I[IEQ, o]
+    best = -1
+    n = int(meta[M_N])
+    for j in range(n):
+        if not w.alive[j] or j == o or j == eq:
+            continue
+        tj = I[ITPL, j]
+        if tt[tj, TBOX] != 0.0:
+            t = G.ray_box(px, py, ux, uy, r, F[FX, j], F[FY, j], tt[tj, THX], tt[tj, THY])
+        else:
+            mx = px - F[FX, j]
+            my = py - F[FY, j]
+            R = r + tt[tj, TR]
+            bb = 2.0 * (ux * mx + uy * my)
+            c = mx * mx + my * my - R * R
+            if c <= 0.0:
+                t = -1.0 if bb > 0.0 else 0.0
+            else:
+                disc = bb * bb - 4.0 * c
+                if disc < 0.0:
+                    continue
+                t = (-bb - math.sqrt(disc)) * 0.5
+        if 0.0 <= t < tmin:
+            tmin = t
+            best = j
+    return best
+
+
+@kernel
+def line_of_sight(w, a, b, hearing):
+    """Sim.line_of_sight (hearing: Graphics.Sees' hearing radius)."""
+    if a < 0 or b < 0:
+        return False
+    F = w.F
+    dx = F[FX, b] - F[FX, a]
+    dy = F[FY, b] - F[FY, a]
+    d2 = dx * dx + dy * dy
+    if hearing and d2 <= HEARING * HEARING:
+        return True
+    if d2 == 0.0:
+        return False
+    d = math.sqrt(d2)
+    ux = dx / d
+    uy = dy / d
+    if F[FHX, a] * ux + F[FHY, a] * uy < VISION_COS:
+        return False
+    return body_hit(w, a, ux, uy, b, -1)[0] == b
+
+
+@kernel
+def sees(w, a, b):
+    """Sim.sees (closest's allVisible)."""
+    if a < 0 or b < 0:
+        return False
+    if a == b:
+        return True
+    if body_gap(w, a, b) <= NEAR_DISTANCE:
+        return True
+    return line_of_sight(w, a, b, True)
+
+
+# --- the DSL's helpers (dsl.compiler's scalar forms) ---------------------------------------------
+
+@inline_kernel
+def _unit(x, y):
+    """(ux, uy, status): 0 ok, -1 |v|^2 < 1e-6, 1 NaN or infinite."""
+    sq = x * x + y * y
+    if sq < ZERO_SQ:
+        return 0.0, 0.0, -1
+    if not sq < math.inf:
+        return 0.0, 0.0, 1
+    n = math.sqrt(sq)
+    return x / n, y / n, 0
+
+
+@inline_kernel
+def _fmin(a, b):
+    if a != a or b != b:
+        return NAN
+    return a if a < b else b
+
+
+@inline_kernel
+def raydist(w, me, x, y):
+    ux, uy, bad = _unit(x, y)
+    if bad != 0:
+        return -1.0 if bad < 0 else NAN
+    return sweep(w, me, ux, uy)
+
+
+@kernel
+def gap(w, me, x, y):
+    ux, uy, bad = _unit(x, y)
+    if bad != 0:
+        return -1.0 if bad < 0 else NAN
+    lx = ux * GC + uy * GS
+    ly = -ux * GS + uy * GC
+    rx = ux * GC - uy * GS
+    ry = ux * GS + uy * GC
+    dv = sweep(w, me, ux, uy)
+    dl = sweep(w, me, lx, ly)
+    dr = sweep(w, me, rx, ry)
+    a = abs(dv - dl)
+    b = abs(dv - dr)
+    if a != a or b != b:
+        return NAN
+    return a if a > b else b
+
+
+@kernel
+def rundist(w, me, x, y, t):
+    ux, uy, bad = _unit(x, y)
+    if bad != 0:
+        return -1.0 if bad < 0 else NAN
+    F, I, tt, meta = w.F, w.I, w.tt, w.meta
+    px = F[FX, me]
+    py = F[FY, me]
+    rs = tt[I[ITPL, me], TR]
+    best = 1e6
+    nt = tt.shape[0]
+    if 0 <= t < nt:
+        D = rs + tt[t, TR]
+        sp = tt[I[ITPL, me], TSPEED]
+        k = tt[t, TSPEED] / sp if sp != 0.0 else (NAN if tt[t, TSPEED] == 0.0 else
+                                                   math.copysign(math.inf, tt[t, TSPEED]))
+        omk2 = 1.0 - k * k
+        n = int(meta[M_N])
+        for o in range(n):
+            if not w.alive[o] or I[ITPL, o] != t:
+                continue
+            dx = px - F[FX, o]
+            dy = py - F[FY, o]
+            dsq = dx * dx + dy * dy
+            if dsq <= D * D:
+                return 0.0
+            dot = dx * ux + dy * uy
+            kd = k * D
+            kdm = kd - dot
+            disc = kdm * kdm - omk2 * (dsq - D * D)
+            if dot < kd and disc >= 0.0:
+                num = kdm - math.sqrt(disc)
+                if omk2 != 0.0:
+                    f = num / omk2
+                elif num != num or num == 0.0:
+                    f = NAN
+                else:
+                    f = math.copysign(math.inf, num) * math.copysign(1.0, omk2)
+                if f < best:
+                    best = f
+    ray = sweep(w, me, ux, uy)
+    R = 0.25 * (meta[M_W] + meta[M_H])
+    rr = R - rs
+    dot = ux * px + uy * py
+    disc = dot * dot + rr * rr - (px * px + py * py)
+    circ = -dot + math.sqrt(disc) if disc >= 0.0 else NAN
+    return _fmin(circ, _fmin(best, ray))
+
+
+@kernel
+def closest_t(w, origin, t, visible):
+    """dsl.compiler._closest_t (Sim.closest_of's loop)."""
+    if origin < 0 or not (0 <= t < w.tt.shape[0]):
+        return -1
+    I = w.I
+    best = -1
+    bd = CLOSEST_START
+    n = int(w.meta[M_N])
+    for o in range(n):
+        if not w.alive[o] or I[ITPL, o] != t:
+            continue
+        if o == origin or I[IHOLD, o] >= 0:
+            continue
+        d = body_gap(w, origin, o)
+        if d < bd and (not visible or sees(w, origin, o)):
+            best = o
+            bd = d
+    return best
+
+
+@kernel
+def _next_candidate(w, origin, start, bd, visible, pure):
+    """closest with a predicate: the next object from `start` to test (and
+    its gap, pure only), in dsl.compiler._closest_p's order; -1 at the end."""
+    I = w.I
+    n = int(w.meta[M_N])
+    for o in range(start, n):
+        if not w.alive[o] or o == origin or I[IHOLD, o] >= 0:
+            continue
+        if pure:
+            d = body_gap(w, origin, o)
+            if d < bd:
+                return o, d
+        else:
+            if visible and not sees(w, origin, o):
+                continue
+            return o, 0.0
+    return -1, 0.0
+
+
+# --- the interpreter ---------------------------------------------------------------------------
+
+@kernel
+def run(code, consts, w, me, st, bd, lf, lk):
+    """Execute `code` for object `me`: the value is left in st[:Program.width].
+    Scratch, the caller's (the interpreter allocates nothing, so it runs
+    without numba's reference counting, which costs more than a ray):
+    st the stack (>= Program.stack + 4), bd the binders (2 slots a level,
+    the root binders filled in), lf float64 (MAX_LOOPS, LF) and lk int64
+    (MAX_LOOPS, LK) the loop frames."""
+    F, I, tt, meta = w.F, w.I, w.tt, w.meta
+    ld = -1
+    sp = 0
+    pc = 0
+    while True:
+        op = code[pc]
+        if op == HALT:
+            return sp
+        elif op == PUSH:
+            st[sp] = consts[code[pc + 1]]
+            sp += 1
+        elif op == SELF:
+            st[sp] = me
+            sp += 1
+        elif op == LOAD:
+            slot = code[pc + 1]
+            for k in range(code[pc + 2]):
+                st[sp] = w.sto[me, slot, k]
+                sp += 1
+        elif op == BIND:
+            lvl = code[pc + 1]
+            for k in range(code[pc + 2]):
+                st[sp] = bd[2 * lvl + k]
+                sp += 1
+        elif op == POP:
+            sp -= code[pc + 1]
+        elif op == JMP:
+            pc = code[pc + 1]
+            continue
+        elif op == JMPF:
+            sp -= 1
+            if st[sp] == 0.0:
+                pc = code[pc + 1]
+                continue
+        elif op == PASS:
+            st[sp] = 0.0
+            st[sp + 1] = 0.0
+            st[sp + 2] = 0.0
+            st[sp + 3] = 0.0
+            sp += 4
+        # ---- floats and bools
+        elif op == MUL:
+            sp -= 1
+            st[sp - 1] = st[sp - 1] * st[sp]
+        elif op == ADD:
+            sp -= 1
+            st[sp - 1] = st[sp - 1] + st[sp]
+        elif op == SUB:
+            sp -= 1
+            st[sp - 1] = st[sp - 1] - st[sp]
+        elif op == NEG:
+            st[sp - 1] = -st[sp - 1]
+        elif op == SQUARE:
+            st[sp - 1] = st[sp - 1] * st[sp - 1]
+        elif op == X2:
+            st[sp - 1] = 2.0 * st[sp - 1]
+        elif op == LESS:
+            sp -= 1
+            st[sp - 1] = 1.0 if st[sp - 1] < st[sp] else 0.0
+        elif op == EQ:
+            sp -= 1
+            st[sp - 1] = 1.0 if st[sp - 1] == st[sp] else 0.0
+        elif op == NOT:
+            st[sp - 1] = 1.0 if st[sp - 1] == 0.0 else 0.0
+        elif op == AND:
+            sp -= 1
+            st[sp - 1] = 1.0 if (st[sp - 1] != 0.0 and st[sp] != 0.0) else 0.0
+        elif op == OR:
+            sp -= 1
+            st[sp - 1] = 1.0 if (st[sp - 1] != 0.0 or st[sp] != 0.0) else 0.0
+        elif op == DOT or op == ALIGNED:
+            sp -= 2
+            d = st[sp - 2] * st[sp] + st[sp - 1] * st[sp + 1]
+            sp -= 1
+            st[sp - 1] = d if op == DOT else (1.0 if d > 0.0 else 0.0)
+        elif op == ALIGNMENT:
+            sp -= 4
+            ax, ay, bx, by = st[sp], st[sp + 1], st[sp + 2], st[sp + 3]
+            la = math.sqrt(ax * ax + ay * ay)
+            lb = math.sqrt(bx * bx + by * by)
+            if la == 0.0 or lb == 0.0:
+                v = NAN
+            else:
+                d = (ax / la) * (bx / lb) + (ay / la) * (by / lb)
+                base = 0.5 * (1.0 + d)
+                v = math.sqrt(math.sqrt(base)) if base >= 0.0 else NAN
+            st[sp] = v
+            sp += 1
+        # ---- vectors
+        elif op == VADD:
+            sp -= 2
+            st[sp - 2] = st[sp - 2] + st[sp]
+            st[sp - 1] = st[sp - 1] + st[sp + 1]
+        elif op == VSUB:
+            sp -= 2
+            st[sp - 2] = st[sp - 2] - st[sp]
+            st[sp - 1] = st[sp - 1] - st[sp + 1]
+        elif op == MULFV:
+            s = st[sp - 3]
+            st[sp - 3] = s * st[sp - 2]
+            st[sp - 2] = s * st[sp - 1]
+            sp -= 1
+        elif op == X2V:
+            st[sp - 2] = 2.0 * st[sp - 2]
+            st[sp - 1] = 2.0 * st[sp - 1]
+        elif op == LEFT:
+            x = st[sp - 2]
+            st[sp - 2] = -st[sp - 1]
+            st[sp - 1] = x
+        elif op == RIGHT:
+            x = st[sp - 2]
+            st[sp - 2] = st[sp - 1]
+            st[sp - 1] = -x
+        elif op == DIR:
+            o = int(st[sp - 1])
+            if o < 0:
+                st[sp - 1] = 0.0
+                st[sp] = 0.0
+            else:
+                st[sp - 1] = F[FHX, o]
+                st[sp] = F[FHY, o]
+            sp += 1
+        elif op == TO or op == FROM:
+            o = int(st[sp - 1])
+            if o < 0 or o == I[IEQ, me]:
+                rx, ry = 0.0, 0.0
+            else:
+                vx = F[FX, o] - F[FX, me]
+                vy = F[FY, o] - F[FY, me]
+                nn = math.sqrt(vx * vx + vy * vy)
+                if nn < COINCIDENT:
+                    if op == TO:
+                        rx, ry = 0.0, 0.0
+                    else:
+                        rx, ry = F[FHX, me], F[FHY, me]
+                elif op == TO:
+                    rx, ry = vx / nn, vy / nn
+                else:
+                    rx, ry = -vx / nn, -vy / nn
+            st[sp - 1] = rx
+            st[sp] = ry
+            sp += 1
+        # ---- actions
+        elif op == GO or op == TURN:
+            x = st[sp - 2]
+            y = st[sp - 1]
+            st[sp - 2] = 0.0 if (op == TURN or (x == 0.0 and y == 0.0)) else 1.0
+            st[sp - 1] = 0.0
+            st[sp] = x
+            st[sp + 1] = y
+            sp += 2
+        elif op == USE:
+            st[sp] = 0.0
+            st[sp + 1] = 1.0
+            st[sp + 2] = F[FHX, me]
+            st[sp + 3] = F[FHY, me]
+            sp += 4
+        elif op == GOTO:
+            o = int(st[sp - 1])
+            sp -= 1
+            bnf = 0.0
+            vx = 0.0
+            vy = 0.0
+            if o >= 0:
+                vx = F[FX, o] - F[FX, me]
+                vy = F[FY, o] - F[FY, me]
+                if not (vx == 0.0 and vy == 0.0):
+                    bnf = 1.0
+                    small = TURN_RADIUS - (tt[I[ITPL, me], TR] + tt[I[ITPL, o], TR])
+                    if small > 0.0:
+                        hx = F[FHX, me]
+                        hy = F[FHY, me]
+                        ox = -hy * TURN_RADIUS
+                        oy = hx * TURN_RADIUS
+                        s2 = small * small
+                        ax, ay = vx + ox, vy + oy
+                        bx, by = vx - ox, vy - oy
+                        if not (ax * ax + ay * ay >= s2 and bx * bx + by * by >= s2):
+                            bnf = 0.0
+            st[sp] = bnf
+            st[sp + 1] = 0.0
+            st[sp + 2] = vx
+            st[sp + 3] = vy
+            sp += 4
+        # ---- objects and the world
+        elif op == DISTANCE or op == NEAR:
+            sp -= 1
+            a = int(st[sp - 1])
+            b = int(st[sp])
+            if op == DISTANCE:
+                st[sp - 1] = (meta[M_W] + meta[M_H]) if (a < 0 or b < 0) else \
+                    body_gap(w, a, b) - NEAR_DISTANCE
+            else:
+                st[sp - 1] = 0.0 if (a < 0 or b < 0) else \
+                    (1.0 if body_gap(w, a, b) <= NEAR_DISTANCE else 0.0)
+        elif op == SEES:
+            sp -= 1
+            a = int(st[sp - 1])
+            b = int(st[sp])
+            st[sp - 1] = 1.0 if line_of_sight(w, a, b, False) else 0.0
+        elif op == EQUIPPED:
+            o = int(st[sp - 1])
+            st[sp - 1] = -1.0 if o < 0 else float(I[IEQ, o])
+        elif op == HOLDER:
+            o = int(st[sp - 1])
+            st[sp - 1] = -1.0 if o < 0 else float(I[IHOLD, o])
+        elif op == GETTPL:
+            o = int(st[sp - 1])
+            st[sp - 1] = -1.0 if o < 0 else float(I[ITPL, o])
+        elif op == AMOUNT:
+            t = int(st[sp - 1])
+            c = 0
+            if 0 <= t < tt.shape[0]:
+                for o in range(int(meta[M_N])):
+                    if w.alive[o] and I[ITPL, o] == t:
+                        c += 1
+            st[sp - 1] = float(c)
+        elif op == CLOSEST_T:
+            sp -= 2
+            st[sp - 1] = float(closest_t(w, int(st[sp - 1]), int(st[sp]), st[sp + 1] != 0.0))
+        elif op == BEAMCAST:
+            sp -= 1
+            x = st[sp - 1]
+            y = st[sp]
+            nn = math.sqrt(x * x + y * y)
+            if not (0.0 < nn < math.inf):
+                st[sp - 1] = -1.0
+            else:
+                st[sp - 1] = float(beamcast(w, me, x / nn, y / nn))
+        elif op == RAYDIST or op == GAP:
+            sp -= 1
+            x = st[sp - 1]
+            y = st[sp]
+            st[sp - 1] = raydist(w, me, x, y) if op == RAYDIST else gap(w, me, x, y)
+        elif op == RUNDIST:
+            sp -= 2
+            st[sp - 1] = rundist(w, me, st[sp - 1], st[sp], int(st[sp + 1]))
+        elif op == TILE:
+            sp -= 1
+            x = F[FX, me] + st[sp - 1]
+            y = F[FY, me] + st[sp]
+            v = 0.0
+            if abs(x) < math.inf and abs(y) < math.inf:
+                j = tile_index(x + meta[M_GOX])
+                i = tile_index(y + meta[M_GOY])
+                if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1]:
+                    if w.surf[i, j] == TILE_E:
+                        v = 1.0
+            st[sp - 1] = v
+        # ---- loops
+        elif op == MD_INIT:
+            ld += 1
+            hx = F[FHX, me]
+            hy = F[FHY, me]
+            for k in range(NUM_RAYS):
+                lf[ld, 4 + k] = hx * _ROT_C[k] - hy * _ROT_S[k]
+                lf[ld, 4 + NUM_RAYS + k] = hx * _ROT_S[k] + hy * _ROT_C[k]
+            lk[ld, 0] = 0
+            lf[ld, 0] = MAX_DIRECTION_START
+            lk[ld, 1] = 0
+            lvl = code[pc + 1]
+            bd[2 * lvl] = lf[ld, 4]
+            bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS]
+        elif op == MD_NEXT:
+            sp -= 1
+            f = st[sp]
+            i = lk[ld, 0]
+            if f > lf[ld, 0]:
+                lf[ld, 0] = f
+                lf[ld, 1] = lf[ld, 4 + i]
+                lf[ld, 2] = lf[ld, 4 + NUM_RAYS + i]
+                lk[ld, 1] = 1
+            i += 1
+            if i < NUM_RAYS:
+                lk[ld, 0] = i
+                lvl = code[pc + 1]
+                bd[2 * lvl] = lf[ld, 4 + i]
+                bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS + i]
+                pc = code[pc + 2]
+                continue
+            if lk[ld, 1] != 0:
+                st[sp] = lf[ld, 0] * lf[ld, 1]
+                st[sp + 1] = lf[ld, 0] * lf[ld, 2]
+            else:
+                st[sp] = 0.0
+                st[sp + 1] = 0.0
+            sp += 2
+            ld -= 1
+        elif op == CP_INIT:
+            sp -= 2
+            origin = int(st[sp])
+            visible = st[sp + 1] != 0.0
+            if origin < 0:
+                st[sp] = -1.0
+                sp += 1
+                pc = code[pc + 3]
+                continue
+            pure = code[pc + 2] != 0
+            o, dd = _next_candidate(w, origin, 0, CLOSEST_START, visible, pure)
+            if o < 0:
+                st[sp] = -1.0
+                sp += 1
+                pc = code[pc + 3]
+                continue
+            ld += 1
+            lk[ld, 1] = origin
+            lk[ld, 2] = 1 if visible else 0
+            lk[ld, 3] = 1 if pure else 0
+            lk[ld, 4] = -1
+            lf[ld, 0] = CLOSEST_START
+            lk[ld, 0] = o
+            lf[ld, 3] = dd
+            bd[2 * code[pc + 1]] = o
+        elif op == CP_NEXT:
+            sp -= 1
+            ok = st[sp] != 0.0
+            o = lk[ld, 0]
+            origin = lk[ld, 1]
+            if lk[ld, 3] != 0:
+                if ok and (lk[ld, 2] == 0 or sees(w, origin, o)):
+                    lk[ld, 4] = o
+                    lf[ld, 0] = lf[ld, 3]
+            elif ok:
+                dd = body_gap(w, origin, o)
+                if dd < lf[ld, 0]:
+                    lk[ld, 4] = o
+                    lf[ld, 0] = dd
+            o, dd = _next_candidate(w, origin, o + 1, lf[ld, 0], lk[ld, 2] != 0, lk[ld, 3] != 0)
+            if o >= 0:
+                lk[ld, 0] = o
+                lf[ld, 3] = dd
+                bd[2 * code[pc + 1]] = o
+                pc = code[pc + 2]
+                continue
+            st[sp] = float(lk[ld, 4])
+            sp += 1
+            ld -= 1
+        else:
+            raise ValueError("bad opcode")
+        pc += 1 + _NOPS[op]
+
+
+@kernel
+def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
+    """`run` reps times (benchmarks: the interpreter without Python's call)."""
+    acc = 0.0
+    for _ in range(reps):
+        run(code, consts, w, me, st, bd, lf, lk)
+        acc += st[0]
+    return acc
+
+
+# --- calling from Python ----------------------------------------------------------------------------
+
+class Scratch:
+    """The interpreter's working arrays, reused from call to call."""
+
+    def __init__(self, stack: int = 256):
+        self.st = np.zeros(stack + 4)
+        self.bd = np.zeros(2 * MAX_BINDERS)
+        self.lf = np.zeros((MAX_LOOPS, LF))
+        self.lk = np.zeros((MAX_LOOPS, LK), dtype=np.int64)
+
+    def binders(self, binders=()) -> np.ndarray:
+        bd = self.bd
+        for k, b in enumerate(binders):
+            if isinstance(b, tuple):
+                bd[2 * k], bd[2 * k + 1] = b
+            else:
+                bd[2 * k] = float(b)
+        return bd
+
+
+_SCRATCH = [Scratch()]
+
+
+def evaluate(prog, w: NativeState, me: int, binders=(), scratch: Scratch | None = None) -> tuple:
+    """The program's value for `me`, as dsl.compiler's function gives it
+    (bools, floats, vectors, objects, actions (bnf, use, vx, vy))."""
+    sc = scratch or _SCRATCH[0]
+    if len(sc.st) < prog.stack + 4:
+        sc = _SCRATCH[0] = Scratch(prog.stack)
+    run(prog.code, prog.consts, w, me, sc.st, sc.binders(binders), sc.lf, sc.lk)
+    return decode(prog.type, sc.st)
+
+
+def decode(t, st):
+    name = getattr(t, "value", str(t))
+    if name == "bool":
+        return bool(st[0] != 0.0)
+    if name in ("object", "template", "list"):
+        return int(st[0])
+    if name == "vector":
+        return (float(st[0]), float(st[1]))
+    if name == "action":
+        return (int(st[0]), bool(st[1] != 0.0), float(st[2]), float(st[3]))
+    if name == "tile":
+        return chr(int(st[0])) if st[0] else ""
+    if name == "void":
+        return None
+    return float(st[0])
