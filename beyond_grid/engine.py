@@ -532,7 +532,7 @@ class Sim:
         eq = self.EQ[o]
         best = NONE
         for j in self._objs:
-            if j == o or j == eq:  # noqa: SIM109 (the frame loop: no tuple per object)
+            if j == o or j == eq:
                 continue
             B = T[TPL[j]]
             if B.box:

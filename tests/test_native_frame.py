@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import os
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -320,7 +320,7 @@ class Checker:
             self.fail("count", f"{got} != {sim.player_count()}")
 
 
-@lru_cache(maxsize=None)
+@cache
 def fresh_game(name):
     return load_game(name)
 

@@ -104,7 +104,7 @@ def canon(t: Type, v):
 
 # --- recorded states -------------------------------------------------------------------------------
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def recorded(name: str, states: int, stride: int, seeds: int = 1):
     """(game, [State]) from the game's reference-policy episodes: a state
     every `stride` frames, the initial one included."""
@@ -262,8 +262,9 @@ def test_native_state_views_the_state_and_types_alike():
     """F, I, alive and surf are the State's own buffers; a level with solid
     tiles gives the same numba type as one without (one compile of run);
     action-typed storage is refused, not misread."""
-    import numba
     from types import SimpleNamespace as NS
+
+    import numba
     seen = set()
     for name in ("ButtonCats", "Hide"):
         game, states = recorded(name, 1, 1)

@@ -2,7 +2,9 @@
 
 `geometry`: a level's static tables (`NativeWorld`) and World's rays, tests
 and moves on them; `state`: the native state (`NativeState`, built from a
-`State`); `vm`: the interpreter for `dsl.bytecode` programs over it.
+`State`); `vm`: the interpreter for `dsl.bytecode` programs over it; `rng`:
+the original's PCG32 over a uint64 pair; `frame`: the engine side of a
+frame (turns, moves, physics, contacts, follows, destroys, creates).
 
 Compiled once per machine into numba's on-disk cache. Where that cache goes:
 `NUMBA_CACHE_DIR` if set; else next to these sources when their folder is

@@ -34,6 +34,8 @@ import time
 import numpy as np
 from numba import njit
 
+from beyond_grid import world as _world
+from beyond_grid.native import cache_depends_on
 from beyond_grid.world import EDGE_EPS, edge_table
 
 MAXT = 1e6
@@ -874,3 +876,7 @@ def ensure_compiled() -> float:
     inside(grid, 0.0, 0.0, 0.2, 1e-9)
     _READY[0] = True
     return time.perf_counter() - t0
+
+
+# the kernels read world.py's constants (the exact rule's): an edit there compiles them again
+cache_depends_on(globals(), _world)

@@ -18,6 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
+from beyond_grid import rng as _rng
+from beyond_grid.native import cache_depends_on
 from beyond_grid.rng import MULTIPLIER, PCG32, STREAM, TAU32
 
 _MUL = np.uint64(MULTIPLIER)
@@ -120,3 +122,7 @@ def new(s: int) -> np.ndarray:
 
 
 KERNELS = (f32, next_uint, seed, next_int, next_single, next_bool, uniform, direction, pick)
+
+
+# the kernels read beyond_grid.rng's constants: an edit there compiles them again
+cache_depends_on(globals(), _rng)

@@ -51,7 +51,7 @@ import numpy as np
 from numba import njit
 
 from beyond_grid import state as _state
-from beyond_grid.native import geometry
+from beyond_grid.native import cache_depends_on, geometry
 
 # the rows of F and I the kernels read: State._f's and State._i's order (checked)
 FX, FY, FHX, FHY = 0, 1, 3, 4
@@ -218,3 +218,7 @@ def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
     surf = np.ascontiguousarray(state.surface).view(np.uint32)
     return NativeState(state._f, state._i, state.alive, sto, template_table(game) if tt is None else tt, meta,
                        surf, solid, ring, redge, rstart, rlist, rgeo)
+
+
+# the kernels read geometry's tables' layout: an edit there compiles them again
+cache_depends_on(globals(), geometry)

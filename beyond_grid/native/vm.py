@@ -25,14 +25,52 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from beyond_grid.native import cache_depends_on
+from beyond_grid.native import geometry as G
+from beyond_grid.native import state as _nstate
+from beyond_grid.native.state import (
+    FHX,
+    FHY,
+    FX,
+    FY,
+    IEQ,
+    IHOLD,
+    ITPL,
+    M_BLOCKER,
+    M_GOX,
+    M_GOY,
+    M_H,
+    M_HALF_H,
+    M_HALF_W,
+    M_N,
+    M_SOLID,
+    M_W,
+    TBLOCK,
+    TBOX,
+    THX,
+    THY,
+    TR,
+    TSPEED,
+    NativeState,
+    grid,
+    rays,
+)
+from dsl import bytecode as _bytecode
+from dsl import compiler as _compiler
+from dsl import grammar as _grammar
 from dsl.bytecode import OPCODES, OPERANDS
 from dsl.compiler import ROT_C, ROT_S
-from beyond_grid.native import geometry as G
-from beyond_grid.native.state import (FHX, FHY, FX, FY, IEQ, IHOLD, ITPL, M_BLOCKER, M_GOX, M_GOY, M_H,
-                                      M_HALF_H, M_HALF_W, M_N, M_SOLID, M_W, TBLOCK, TBOX, TR, TSPEED, THX,
-                                      THY, NativeState, grid, rays)
-from dsl.grammar import (ALIGNMENT_POWER, CLOSEST_START, COINCIDENT, GAP_ANGLE,
-                         MAX_DIRECTION_START, NEAR_DISTANCE, NUM_RAYS, TURN_RADIUS, ZERO_SQ)
+from dsl.grammar import (
+    ALIGNMENT_POWER,
+    CLOSEST_START,
+    COINCIDENT,
+    GAP_ANGLE,
+    MAX_DIRECTION_START,
+    NEAR_DISTANCE,
+    NUM_RAYS,
+    TURN_RADIUS,
+    ZERO_SQ,
+)
 
 assert ALIGNMENT_POWER == 0.25   # sqrt(sqrt(x)), as dsl.compiler
 
@@ -662,9 +700,8 @@ def run(code, consts, w, me, st, bd, lf, lk):
             if abs(x) < math.inf and abs(y) < math.inf:
                 j = tile_index(x + meta[M_GOX])
                 i = tile_index(y + meta[M_GOY])
-                if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1]:
-                    if w.surf[i, j] == TILE_E:
-                        v = 1.0
+                if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1] and w.surf[i, j] == TILE_E:
+                    v = 1.0
             st[sp - 1] = v
         # ---- loops
         elif op == MD_INIT:
@@ -818,3 +855,7 @@ def decode(t, st):
     if name == "void":
         return None
     return float(st[0])
+
+
+# the kernels inline geometry's and state's and read dsl's constants: an edit to any compiles them again
+cache_depends_on(globals(), G, _nstate, _bytecode, _compiler, _grammar)
