@@ -38,8 +38,18 @@ fastest of `--repeats` passes, the garbage collector off (as timeit does):
   line's `dispatch`: an empty kernel taking act's 13 arguments).
 * native nb: the same kernel called in a loop inside numba (no dispatch):
   what a native frame loop would pay. The loop reads each call's arrays
-  from a batch, one (9, CAP) F per call, so it runs colder in cache than a
-  frame loop over one state would.
+  from a batch, its own state per call, so it runs colder in cache than a
+  frame loop over one state would; to keep that small the batch holds only
+  the first m slots of each array, m the part's largest n (F (9, m),
+  contact (m, m), ...: the five kernels read no slot at or above n; with
+  the State's full 128 slots act's loop measured 4-10% slower).
+
+The first line also gives two floors: `dispatch`, an empty kernel taking
+act's 13 arguments called from Python, and `act in numba`, act called in a
+numba loop on one state's (hot) arrays with nothing to do (bnf 0, no turn)
+and for a free step forward and back (no blocker, no tile near): a kernel
+that is not inlined increfs and decrefs its array arguments (numba's NRT),
+and act calls move_object, which is another such call.
 
 Not included anywhere: the program or script that chose the action, the
 sensors, onFrame, onUse, the onCollision handlers' bodies, creates,
@@ -111,6 +121,14 @@ def _nb_destroys(Is, As, Cs, ns, P, plen, STO, oslots):
     for k in range(Is.shape[0]):
         m += NF.destroys(Is[k], As[k], Cs[k], ns[k], P[k, :plen[k]], STO[k], oslots)
     return m
+
+
+@njit
+def _nb_act_floor(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, reps):
+    for _ in range(reps):
+        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, 0.0, 0.0)
+        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, -bnf, 0.0, 0.0)
+    return F[NF.FX, o]
 
 
 @njit
@@ -301,19 +319,26 @@ class Part:
 
     # native in numba: the same arguments stacked into batches
     def nb_batch(self, py):
+        """The calls' arguments stacked, each array cut to the part's largest
+        n (the kernels read no slot at or above n: see the module's note)."""
         S = self.S
         name = self.name
+        m = max([a[4] if name == "contacts" else a[3] for a in py] + [1])
+
+        def stack(k, square=False):
+            return np.stack([a[k][:m, :m] if square else a[k][..., :m] if a[k].ndim < 3 else a[k][:m]
+                             for a in py])
+
         if name == "destroys":
             P = np.full((len(py), max([len(a[4]) for a in py] + [1])), -1, dtype=np.int64)
             plen = np.array([len(a[4]) for a in py], dtype=np.int64)
             for k, a in enumerate(py):
                 P[k, :len(a[4])] = a[4]
-            return (np.stack([a[0] for a in py]), np.stack([a[1] for a in py]), np.stack([a[2] for a in py]),
-                    np.array([a[3] for a in py], dtype=np.int64), P, plen, np.stack([a[5] for a in py]),
-                    self.oslots)
-        Fs, Is, As = (np.stack([a[k] for a in py]) for k in range(3))
+            return (stack(0), stack(1), stack(2, square=True), np.array([a[3] for a in py], dtype=np.int64), P,
+                    plen, stack(5), self.oslots)
+        Fs, Is, As = stack(0), stack(1), stack(2)
         if name == "contacts":
-            return Fs, Is, As, np.stack([a[3] for a in py]), np.array([a[4] for a in py], dtype=np.int64), S.ft
+            return Fs, Is, As, stack(3, square=True), np.array([a[4] for a in py], dtype=np.int64), S.ft
         ns = np.array([a[3] for a in py], dtype=np.int64)
         if name == "act":
             return (Fs, Is, As, ns, S.ft, S.grid, S.any_solid, S.half_w, S.half_h,
@@ -386,11 +411,14 @@ class Part:
             self.records = saved_records
         batch = self.nb_batch(fresh)
         self.nb_loop()(*batch)
-        got = [batch[0], batch[1], batch[2]]
-        want = [np.stack([a[k] for a in py]) for k in range(3)]
-        for g, w in zip(got, want):
+        m = batch[0].shape[-1]
+        cut = [(0, False), (1, False), (2, True)] if name == "destroys" else [(0, False), (1, False), (2, False)]
+        for (k, square), g in zip(cut, batch[:3]):
+            w = np.stack([a[k][:m, :m] if square else a[k][..., :m] for a in py])
             if not np.array_equal(np.ascontiguousarray(g).view(np.uint8), np.ascontiguousarray(w).view(np.uint8)):
                 return f"{name}: the numba loop's results differ from the calls'"
+        if name == "destroys" and not np.array_equal(batch[6], np.stack([a[5][:m] for a in py])):
+            return "destroys: the numba loop's storage differs from the calls'"
         return None
 
     def patch_handlers(self, fn):
@@ -455,12 +483,22 @@ def bench_game(name: str, frames: int, repeats: int, min_calls: int) -> dict:
     return dict(game=game.spec.name, frames=played, rows=rows)
 
 
-def dispatch_us(repeats: int = 5, n: int = 2000) -> float:
-    """An empty kernel called from Python with act's 13 arguments."""
-    solid = np.zeros((4, 4), dtype=np.bool_)
-    game_like = NF.frozen_grid(G.NativeWorld(solid, 4.0, 4.0).grid)
-    a = (np.zeros((9, 128)), np.zeros((4, 128), dtype=np.int64), np.zeros(128, dtype=np.bool_), 3,
-         np.zeros((2, NF.NCOL)), game_like, False, 2.0, 2.0, 1, 1, 0.5, 0.5)
+def floors_us(repeats: int = 5, n: int = 2000) -> tuple[float, float, float]:
+    """An empty kernel called from Python with act's 13 arguments; act in
+    numba with nothing to do and for a free step (two objects far apart in
+    an empty 9 x 9 arena, stepping forward and back)."""
+    grid = NF.frozen_grid(G.NativeWorld(np.zeros((9, 9), dtype=np.bool_), 9.0, 9.0).grid)
+    F = np.zeros((9, 128))
+    F[NF.FHX] = 1.0
+    F[NF.FX, 1] = 3.0
+    I = np.full((4, 128), -1, dtype=np.int64)
+    I[NF.ITPL, :2] = 0
+    I[NF.ISTUN] = 0
+    alive = np.zeros(128, dtype=np.bool_)
+    alive[:2] = True
+    ft = np.zeros((1, NF.NCOL))
+    ft[0, NF.TR], ft[0, NF.TSTEP], ft[0, NF.TCOS], ft[0, NF.TLIM2] = 0.2, 0.04, 1.0, 0.5
+    a = (F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, 1, 0.5, 0.5)
     _empty13(*a)
     best = math.inf
     for _ in range(repeats):
@@ -468,7 +506,17 @@ def dispatch_us(repeats: int = 5, n: int = 2000) -> float:
         for _ in range(n):
             _empty13(*a)
         best = min(best, time.perf_counter() - t)
-    return best / n * 1e6
+    out = [best / n * 1e6]
+    reps = 50 * n
+    for bnf in (0, 1):
+        _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, 2)
+        best = math.inf
+        for _ in range(repeats):
+            t = time.perf_counter()
+            _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, reps)
+            best = min(best, time.perf_counter() - t)
+        out.append(best / (2 * reps) * 1e6)
+    return out[0], out[1], out[2]
 
 
 def _median(xs) -> float:
@@ -485,8 +533,11 @@ def main(argv=None) -> None:
     a = ap.parse_args(argv)
     t = time.perf_counter()
     NF.ensure_compiled()
-    print(f"native kernels ready in {time.perf_counter() - t:.2f} s; "
-          f"dispatch: an empty kernel of act's 13 arguments from Python {dispatch_us():.2f} us")
+    ready = time.perf_counter() - t
+    d, idle, free = floors_us()
+    print(f"native kernels ready in {ready:.2f} s; floors: dispatch (an empty kernel of act's 13 arguments, "
+          f"from Python) {d:.2f} us; act in numba, one state's arrays: nothing to do {idle:.3f} us, "
+          f"a free step {free:.3f} us")
     names = a.games.split(",") if a.games else game_names()
     print(f"us per call, fastest of {a.repeats}; ref = Sim method, py = native kernel called from Python, "
           f"nb = native kernel in a numba loop")
