@@ -1,7 +1,7 @@
 """The engine side of a frame, reference (`beyond_grid.engine.Sim`'s methods)
 against native (`beyond_grid.native.frame`'s numba kernels), in one run.
 
-    python benchmarks/frame.py [--games Hide,Seek] [--frames 300] [--repeats 5] [--min-calls 200]
+    python benchmarks/frame.py [--games Hide,Seek] [--frames 300] [--repeats 5] [--min-calls 200] [--chunk 50]
 
 Per game, an episode of its reference policy on its first seed (`--frames`
 frames, fewer where it ends) is played by the reference engine with its
@@ -23,8 +23,13 @@ the reference as the Sim method on a fresh `Sim` over that state, the
 native kernel on copies of the State's arrays (F = State._f, I = State._i,
 alive, contact; destroys' object-valued storage as the VM encodes it).
 First the results are checked equal (floats as bits, ints, flags, the
-handlers' pairs in order, the new n), then each is timed over all its calls,
-fastest of `--repeats` passes, the garbage collector off (as timeit does):
+handlers' pairs in order, the new n), then each is timed over all its
+calls, the garbage collector off (as timeit does). The reference and the
+native calls from Python are timed in chunks of `--chunk` calls (tens to
+hundreds of us), each chunk's fastest of `--repeats` passes, summed: on a
+loaded machine a long pass is more often cut by another process, which
+would charge the slower side more. The numba loop runs all the calls in
+one pass (a few ms at most), fastest of 3 x `--repeats` passes.
 
 * reference: `sim._act(o, T, program)` etc. What it includes besides the
   part: the method call from Python; for `act` one call of a Python
@@ -435,24 +440,31 @@ class Part:
             t.on_collision = h
 
     # --- timing ---------------------------------------------------------------------------------
-    def time(self, repeats: int) -> tuple[float, float, float]:
+    def time(self, repeats: int, chunk: int) -> tuple[float, float, float]:
+        """us per call: reference, native from Python (each timed in chunks of
+        `chunk` calls, each chunk's fastest of `repeats` passes, summed),
+        native in numba (the whole batch in one loop, fastest of 3 x
+        `repeats` passes: a pass takes a few ms)."""
         n = self.n
-        best = [math.inf, math.inf, math.inf]
+        starts = range(0, n, chunk)
+        best = np.full((2, len(starts)), math.inf)
+        nb = math.inf
         saved = self.patch_handlers(lambda rt, me, binders: None)
         try:
             for _ in range(repeats):
-                cases = self.ref_cases()
-                best[0] = min(best[0], _timed(self.run_ref, cases))
-                del cases
-                py = self.py_cases()
-                best[1] = min(best[1], _timed(self.run_py, py))
+                for row, cases, run in ((0, self.ref_cases(), self.run_ref), (1, self.py_cases(), self.run_py)):
+                    for j, s in enumerate(starts):
+                        best[row, j] = min(best[row, j], _timed(run, cases[s:s + chunk]))
+                    del cases
+            loop = self.nb_loop()
+            for _ in range(3 * repeats):
                 batch = self.nb_batch(self.py_cases())
-                loop = self.nb_loop()
-                best[2] = min(best[2], _timed(lambda b, f=loop: f(*b), batch))
-                del py, batch
+                nb = min(nb, _timed(lambda b, f=loop: f(*b), batch))
+                del batch
         finally:
             self.restore_handlers(saved)
-        return best[0] / n * 1e6, best[1] / n * 1e6, best[2] / n * 1e6
+        ref, py = best.sum(axis=1)
+        return ref / n * 1e6, py / n * 1e6, nb / n * 1e6
 
 
 def object_slots(game) -> np.ndarray:
@@ -464,7 +476,7 @@ def object_slots(game) -> np.ndarray:
     return oslots
 
 
-def bench_game(name: str, frames: int, repeats: int, min_calls: int) -> dict:
+def bench_game(name: str, frames: int, repeats: int, min_calls: int, chunk: int) -> dict:
     game = load_game(name)
     seed, played, calls = record(game, frames)
     solid = np.ascontiguousarray(np.asarray(game.world(seed).solid, dtype=bool))
@@ -478,7 +490,7 @@ def bench_game(name: str, frames: int, repeats: int, min_calls: int) -> dict:
         bad = part.check()
         if bad:
             raise SystemExit(f"{name}: {bad}")
-        ref, py, nb = part.time(repeats)
+        ref, py, nb = part.time(repeats, chunk)
         rows[p] = dict(calls=part.recorded, ref=ref, py=py, nb=nb)
     return dict(game=game.spec.name, frames=played, rows=rows)
 
@@ -530,6 +542,8 @@ def main(argv=None) -> None:
     ap.add_argument("--repeats", type=int, default=5, help="timed passes (the fastest is kept)")
     ap.add_argument("--min-calls", type=int, default=200,
                     help="a part with fewer recorded calls is timed on copies of them, cycled")
+    ap.add_argument("--chunk", type=int, default=50,
+                    help="reference and native-from-Python calls timed in chunks of this many (see above)")
     a = ap.parse_args(argv)
     t = time.perf_counter()
     NF.ensure_compiled()
@@ -539,13 +553,14 @@ def main(argv=None) -> None:
           f"from Python) {d:.2f} us; act in numba, one state's arrays: nothing to do {idle:.3f} us, "
           f"a free step {free:.3f} us")
     names = a.games.split(",") if a.games else game_names()
-    print(f"us per call, fastest of {a.repeats}; ref = Sim method, py = native kernel called from Python, "
-          f"nb = native kernel in a numba loop")
+    print(f"us per call; ref = Sim method, py = native kernel called from Python (both: chunks of {a.chunk} "
+          f"calls, each chunk's fastest of {a.repeats}), nb = native kernel in a numba loop (fastest of "
+          f"{3 * a.repeats})")
     print(f"{'game':<16s} {'part':<9s} {'calls':>6s} {'ref':>9s} {'py':>8s} {'nb':>8s} "
           f"{'ref/py':>7s} {'ref/nb':>7s}")
     results = []
     for name in names:
-        r = bench_game(name, a.frames, a.repeats, a.min_calls)
+        r = bench_game(name, a.frames, a.repeats, a.min_calls, a.chunk)
         results.append(r)
         first = True
         fr = [0.0, 0.0, 0.0]
