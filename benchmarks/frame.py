@@ -1,7 +1,7 @@
 """The engine side of a frame, reference (`beyond_grid.engine.Sim`'s methods)
 against native (`beyond_grid.native.frame`'s numba kernels), in one run.
 
-    python benchmarks/frame.py [--games Hide,Seek] [--frames 300] [--repeats 5] [--min-calls 200] [--chunk 50]
+    python benchmarks/frame.py [--games Hide,Seek] [--frames 300] [--repeats 7] [--min-calls 200] [--chunk 50]
 
 Per game, an episode of its reference policy on its first seed (`--frames`
 frames, fewer where it ends) is played by the reference engine with its
@@ -63,8 +63,11 @@ frame loop itself and `Sim.flush`, tracing; the building of each call's
 state and arguments (outside the timed loops). Columns: calls (recorded),
 us per call for reference / native py / native nb, and reference / native.
 The `frame` row per game: the timed parts' sum per frame (calls per frame x
-us per call). The last lines: the median ratio over games, per part and
-for the frame row.
+us per call), and beside it the reference's whole frame (`Episode.step` on
+the same episode, nothing wrapped: programs, scripts, handlers, the Python
+frame loop; each frame timed alone, its fastest of `--repeats` episodes)
+and the timed parts' share of it. The last lines: the median ratio over
+games, per part and for the frame row, and the median share.
 """
 from __future__ import annotations
 
@@ -492,7 +495,25 @@ def bench_game(name: str, frames: int, repeats: int, min_calls: int, chunk: int)
             raise SystemExit(f"{name}: {bad}")
         ref, py, nb = part.time(repeats, chunk)
         rows[p] = dict(calls=part.recorded, ref=ref, py=py, nb=nb)
-    return dict(game=game.spec.name, frames=played, rows=rows)
+    return dict(game=game.spec.name, frames=played, rows=rows, whole=whole_frame_us(game, played, repeats))
+
+
+def whole_frame_us(game, frames: int, repeats: int) -> float:
+    """The reference's whole frame (`Episode.step`, nothing wrapped) on the
+    same episode, us a frame: each frame timed alone, its fastest of
+    `repeats` episodes (they are deterministic), summed."""
+    best = np.full(frames, math.inf)
+    for _ in range(repeats):
+        ep = game.episode(game.spec.seeds[0], game.spec.named_policy("reference"))
+        gc.disable()
+        try:
+            for f in range(frames):
+                t = time.perf_counter()
+                ep.step()
+                best[f] = min(best[f], time.perf_counter() - t)
+        finally:
+            gc.enable()
+    return float(best.sum()) / frames * 1e6
 
 
 def floors_us(repeats: int = 5, n: int = 2000) -> tuple[float, float, float]:
@@ -539,7 +560,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--games", default="", help="comma-separated game names (default: all 14)")
     ap.add_argument("--frames", type=int, default=300, help="frames of each game's episode")
-    ap.add_argument("--repeats", type=int, default=5, help="timed passes (the fastest is kept)")
+    ap.add_argument("--repeats", type=int, default=7, help="timed passes (the fastest is kept)")
     ap.add_argument("--min-calls", type=int, default=200,
                     help="a part with fewer recorded calls is timed on copies of them, cycled")
     ap.add_argument("--chunk", type=int, default=50,
@@ -571,8 +592,10 @@ def main(argv=None) -> None:
                   f"{row['py']:8.2f} {row['nb']:8.3f} {row['ref'] / row['py']:7.1f} {row['ref'] / row['nb']:7.1f}")
             first = False
         r["frame"] = fr
+        r["share"] = fr[0] / r["whole"]
         print(f"{'':<16s} {'frame':<9s} {r['frames']:6d} {fr[0]:9.2f} {fr[1]:8.2f} {fr[2]:8.3f} "
-              f"{fr[0] / fr[1]:7.1f} {fr[0] / fr[2]:7.1f}", flush=True)
+              f"{fr[0] / fr[1]:7.1f} {fr[0] / fr[2]:7.1f}   whole frame {r['whole']:.1f} us, "
+              f"parts {100 * r['share']:.0f}%", flush=True)
     print("median ratio over games (games with the part):")
     for p in PARTS:
         rows = [r["rows"][p] for r in results if p in r["rows"]]
@@ -581,8 +604,9 @@ def main(argv=None) -> None:
                   f"ref/nb {_median([x['ref'] / x['nb'] for x in rows]):6.1f}")
     fr_py = _median([r["frame"][0] / r["frame"][1] for r in results])
     fr_nb = _median([r["frame"][0] / r["frame"][2] for r in results])
+    share = _median([r["share"] for r in results])
     print(f"median over {len(results)} games, the timed parts' sum per frame: ref/py {fr_py:.1f}, "
-          f"ref/nb {fr_nb:.1f}")
+          f"ref/nb {fr_nb:.1f}; the parts' share of the reference's whole frame {100 * share:.0f}%")
 
 
 if __name__ == "__main__":
