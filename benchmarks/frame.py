@@ -33,8 +33,8 @@ one pass (a few ms at most), fastest of 3 x `--repeats` passes.
 
 * reference: `sim._act(o, T, program)` etc. What it includes besides the
   part: the method call from Python; for `act` one call of a Python
-  function returning the recorded action (the program's place; about
-  0.05 us) with `use` false (onUse is DSL, not the engine's); for
+  function returning the recorded action (the program's place; 0.03 us
+  by timeit here) with `use` false (onUse is DSL, not the engine's); for
   `contacts` the onCollision handlers replaced by a Python no-op (the
   handlers are DSL), called once per pair per handler as the reference
   does.
@@ -56,11 +56,12 @@ and for a free step forward and back (no blocker, no tile near): a kernel
 that is not inlined increfs and decrefs its array arguments (numba's NRT),
 and act calls move_object, which is another such call.
 
-Not included anywhere: the program or script that chose the action, the
-sensors, onFrame, onUse, the onCollision handlers' bodies, creates,
-stun countdown and player count (the kernels exist; not timed here), the
-frame loop itself and `Sim.flush`, tracing; the building of each call's
-state and arguments (outside the timed loops). Columns: calls (recorded),
+Not in the parts' figures (the whole frame, below, has all but the last):
+the program or script that chose the action, the sensors, onFrame, onUse,
+the onCollision handlers' bodies, creates, the stun countdown and player
+count (the kernels exist; not timed here), the frame loop itself and
+`Sim.flush`; the building of each call's state and arguments (outside the
+timed loops). Columns: calls (recorded),
 us per call for reference / native py / native nb, and reference / native.
 The `frame` row per game: the timed parts' sum per frame (calls per frame x
 us per call), and beside it the reference's whole frame (`Episode.step` on
