@@ -13,7 +13,9 @@ hashes, so a page whose spec, scores or generator changed since it was made
 fails the suite; tests/test_games.py replays a sample of the recorded
 scores, so an engine that scores differently fails it too. Scoring every
 game on every seed takes a while (Hide, Seek, Vacuum and Lawnmower most);
-`--keep-scores` rewrites the pages from the recorded scores.
+`--keep-scores` makes everything else again from the recorded scores (the
+pages, pictures, replays and gallery: one episode a game), for a change of
+a generator or of the prose.
 """
 from __future__ import annotations
 
@@ -93,7 +95,8 @@ def main(argv=None) -> int:
     ap.add_argument("games", nargs="*", help="games to redo (default: all)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--keep-scores", action="store_true",
-                    help="rewrite the pages from the recorded scores; pictures and replays as they are")
+                    help="everything but the scores: the pages from the recorded scores, the pictures, "
+                         "replays and gallery made again (a few minutes, where scoring takes a quarter hour)")
     ap.add_argument("--check", action="store_true", help="only list the stale files (exit 1 if any)")
     args = ap.parse_args(argv)
     if args.check:
@@ -103,12 +106,10 @@ def main(argv=None) -> int:
     names = [load_game_spec(g).name for g in args.games] or game_names()
     workers = ["--workers", str(args.workers)]
     game_docs.main(names + workers + (["--keep-scores"] if args.keep_scores else []))
-    made = [f"docs/games/{game_docs.slug(n)}.md" for n in names]
-    if not args.keep_scores:
-        replays.main(names + workers)
-        gallery.main(workers)
-        made += [f"docs/{kind}/{game_docs.slug(n)}.{ext}" for n in names
-                 for kind, ext in (("images", "png"), ("replays", "html"))] + ["docs/images/gallery.png"]
+    replays.main(names + workers)
+    gallery.main(workers)
+    made = [f"docs/{kind}/{game_docs.slug(n)}.{ext}" for n in names
+            for kind, ext in (("games", "md"), ("images", "png"), ("replays", "html"))] + ["docs/images/gallery.png"]
     record(made)
     left = stale()
     print(f"wrote {GENERATED.relative_to(ROOT)}; " + (f"still stale: {', '.join(left)}" if left else "all fresh"))

@@ -144,11 +144,16 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--no-pictures", action="store_true")
     ap.add_argument("--keep-scores", action="store_true",
-                    help="rewrite the pages' text only, from the recorded scores (tests/data/scores)")
+                    help="the pages from the recorded scores (tests/data/scores) and the pictures made "
+                         "again; no game is scored")
     args = ap.parse_args(argv)
     names = [load_game_spec(g).name for g in args.games] or game_names()
     DOCS.mkdir(parents=True, exist_ok=True)
     if args.keep_scores:
+        if not args.no_pictures:
+            with ProcessPoolExecutor(args.workers) as pool:
+                for info in pool.map(_picture, names):
+                    print("wrote", info["file"], flush=True)
         for name in names:
             (DOCS / f"{slug(name)}.md").write_text(page(name, recorded_scores(name)), encoding="utf-8")
             print("wrote", DOCS / f"{slug(name)}.md")
