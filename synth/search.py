@@ -294,22 +294,22 @@ class Enumeration:
     def stream(self, skip: int, c: dict) -> Iterator[tuple[int, str, int]]:
         """The candidates from index 0, the first `skip` counted and not
         yielded; the enumeration's and the filters' time added to `c`."""
-        st, filt = self.store, self.filter
+        st = self.store
         clock = time.perf_counter
         index = 0
         t = clock()
         for i in st.actions():
             t2 = clock()
-            ok = filt.reject(st, i) is None
+            kept = self._accept(i)
             t3 = clock()
             c["filter_s"] += t3 - t2
-            if ok and index < skip:            # settled before the resume
+            if kept is not None and index < skip:   # settled before the resume
                 index += 1
                 c["enum_s"] += t2 - t + clock() - t3
                 t = clock()
                 continue
-            if ok:
-                item = (index, st.text(i), st.length[i])
+            if kept is not None:
+                item = (index, self._text(i, kept), st.length[i])
                 index += 1
                 c["enum_s"] += t2 - t + clock() - t3
                 yield item
@@ -318,6 +318,15 @@ class Enumeration:
                 c["enum_s"] += t2 - t
                 t = t3
         c["enum_s"] += clock() - t
+
+    def _accept(self, i: int) -> Any:
+        """Whether the store's action i is a candidate: None if not, else what
+        `_text` needs (timed as filtering)."""
+        return True if self.filter.reject(self.store, i) is None else None
+
+    def _text(self, i: int, kept: Any) -> str:
+        """A kept candidate's program text (built only for those yielded)."""
+        return self.store.text(i)
 
     def identity(self) -> dict:
         return {}

@@ -32,7 +32,6 @@ res.by_size   # [{"size": l, "fragment", "fragment_size", "policy", "policy_size
 from __future__ import annotations
 
 import re
-import time
 from collections import Counter
 from dataclasses import asdict, dataclass, replace
 
@@ -226,6 +225,7 @@ class SketchSource(Enumeration):
             if k is not None:
                 mask |= 1 << self.grammar.index[k]
         self.fixed_mask = mask
+        self._view = _View()
 
     @staticmethod
     def configure(config: SearchConfig) -> SearchConfig:
@@ -243,44 +243,26 @@ class SketchSource(Enumeration):
         return {"sketch": to_text(self.sk.node), "hole": str(self.sk.type), "binder": self.sk.binder,
                 "sketch_antipatterns": self.local}
 
-    def stream(self, skip: int, c: dict):
-        """(index, completed program, fragment size), in the fragments' enumeration order."""
-        st, filt, sk = self.store, self.filter, self.sk
-        clock = time.perf_counter
-        view = _View()
-        index = 0
-        t = clock()
-        for i in st.actions():                 # the hole type's expressions, by size
-            t2 = clock()
-            view.length[0] = st.length[i]
-            view.free[0] = st.free[i] and not sk.binder
-            view.mask[0] = st.mask[i] | self.fixed_mask
-            ok = filt.reject(view, 0) is None
-            program: Node | None = None
-            if ok:
-                program = fill(sk.node, st.node(i))
-                try:                   # e.g. a maxDirection whose body only the fragment could make depend on #0
-                    check(program, self.env, Type.ACTION, origin="policy")
-                except DslError:
-                    filt.counts[ILL_TYPED] = filt.counts.get(ILL_TYPED, 0) + 1
-                    ok = False
-            t3 = clock()
-            c["filter_s"] += t3 - t2
-            if ok and index < skip:            # settled before the resume
-                index += 1
-                c["enum_s"] += t2 - t + clock() - t3
-                t = clock()
-                continue
-            if ok and program is not None:
-                item = (index, to_text(program), st.length[i])
-                index += 1
-                c["enum_s"] += t2 - t + clock() - t3
-                yield item
-                t = clock()
-            else:
-                c["enum_s"] += t2 - t
-                t = t3
-        c["enum_s"] += clock() - t
+    def _accept(self, i: int) -> Node | None:
+        """The completed program of the hole type's expression i, or None
+        (the whole-policy filters on the completion; ill-typed completions
+        counted with them)."""
+        st, sk, view = self.store, self.sk, self._view
+        view.length[0] = st.length[i]
+        view.free[0] = st.free[i] and not sk.binder
+        view.mask[0] = st.mask[i] | self.fixed_mask
+        if self.filter.reject(view, 0) is not None:
+            return None
+        program = fill(sk.node, st.node(i))
+        try:                   # e.g. a maxDirection whose body only the fragment could make depend on #0
+            check(program, self.env, Type.ACTION, origin="policy")
+        except DslError:
+            self.filter.counts[ILL_TYPED] = self.filter.counts.get(ILL_TYPED, 0) + 1
+            return None
+        return program
+
+    def _text(self, i: int, kept: Node) -> str:
+        return to_text(kept)
 
     def result(self, run: Search, res: SearchResult) -> SketchResult:
         scores = {d.index: d.scores for d in res.discoveries}
