@@ -11,8 +11,8 @@ normalized per game relative to Search; averages are computed after
 per-game normalization") is ``normalise`` below: the trivial policy
 ``(go (dir self))`` is 0 and Search is 1 in every game. The paper does not
 print its zero point; taking the trivial policy's score reproduces its
-aggregate table from its own per-game table (coding agent 0.7635 -> 0.76,
-agentic sketching 1.2244 -> 1.22 against the printed 1.23), where the plain
+aggregate table from its own per-game table (coding agent 0.7638 -> 0.76,
+agentic sketching 1.2248 -> 1.22 against the printed 1.23), where the plain
 ratio score/Search gives 0.78 and 1.14 (tests/test_experiments.py checks
 both). The trivial scores of the paper's engine are not printed either;
 callers pass this engine's (`experiments.report.recorded_trivial`: the

@@ -208,7 +208,6 @@ def read_ppo(cell: CellData, folder: Path) -> None:
     cell.elapsed = _num(r.get("wall_s"))
 
 
-
 def recorded_trivial(games) -> dict[str, float]:
     """The trivial policy's minimum over the evaluation seeds, per game, as
     recorded (tests/data/scores): the zero point of the paper's normalised

@@ -186,7 +186,7 @@ class AutoSketchSource:
 
     def origin(self, index: int) -> str:
         """Which phase made the candidate at `index`: reference, search (the
-        plain enumeration) or sketch N."""
+        plain enumeration) or sketch N (baseline for the baseline's index)."""
         if index < 0:
             return "baseline"
         k = bisect.bisect_right(self._starts, index) - 1

@@ -49,6 +49,8 @@ class SpecLike(Protocol):
 
     def heldout_seeds(self, n: int) -> Sequence[int]: ...
 
+    def first_seeds(self, n: int | None = None) -> Sequence[int]: ...   # ValueError when out of range
+
 
 @runtime_checkable
 class EpisodeLike(Protocol):

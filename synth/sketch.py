@@ -208,6 +208,7 @@ class SketchSource(Enumeration):
     search's (its max_size bounds the fragment)."""
 
     def __init__(self, spec: SpecLike, sketch_text: str, config: SearchConfig, antipatterns=()):
+        config = self.configure(config)         # the fragment bound first: the grammar is built from it
         base = search_grammar(spec)
         sk = parse_sketch(sketch_text, spec, base)
         local = parse_antipatterns(antipatterns, base)

@@ -56,3 +56,41 @@ def test_an_edited_callee_recompiles_its_cached_caller(tmp_path, guarded):
     assert run(tmp_path) == "4.0"
     callee.write_text(CALLEE.format(k="5.0"))
     assert run(tmp_path) == ("12.0" if guarded else "4.0")
+
+
+BASE = "K = {k}\n"
+
+MIDDLE = """
+from numba import njit
+import base
+from beyond_grid.native import cache_depends_on
+
+@njit(cache=True)
+def f(x):
+    return x + base.K
+
+cache_depends_on(globals(), base)
+"""
+
+TOP = """
+from numba import njit
+import callee
+from beyond_grid.native import cache_depends_on
+
+@njit(cache=True)
+def g(x):
+    return callee.f(x) * 2.0
+
+cache_depends_on(globals(), callee)
+"""
+
+
+def test_the_keys_are_transitive(tmp_path):
+    """caller -> callee -> a constants module: an edit two modules down
+    recompiles the caller, which lists only the callee."""
+    (tmp_path / "base.py").write_text(BASE.format(k="1.0"))
+    (tmp_path / "callee.py").write_text(textwrap.dedent(MIDDLE))
+    (tmp_path / "caller.py").write_text(textwrap.dedent(TOP))
+    assert run(tmp_path) == "4.0"
+    (tmp_path / "base.py").write_text(BASE.format(k="5.0"))
+    assert run(tmp_path) == "12.0"

@@ -15,7 +15,7 @@ from dsl.grammar import HOLE
 from dsl.syntax import Node, parse
 from dsl.types import Type
 from synth.search import SearchConfig
-from synth.sketch import SketchError, fill, parse_sketch, sketch, sketch_search
+from synth.sketch import DEFAULT_MAX_SIZE, SketchError, fill, parse_sketch, sketch, sketch_search
 
 GAME = "ButtonCheese"
 ROOT = "(if (< constant (distance self cheese)) HOLE (goto cheese))"
@@ -78,6 +78,15 @@ def test_bad_sketches_one_line(spec, text, words):
         parse_sketch(text, spec)
     msg = err.value.one_line() if hasattr(err.value, "one_line") else str(err.value)
     assert words in msg and "\n" not in msg
+
+
+def test_the_fragment_bound_defaults_to_the_originals(spec):
+    """No max_size: fragments up to the original's default 10, not the game's plain bound."""
+    assert spec.search["max_length"] != DEFAULT_MAX_SIZE
+    s = sketch_search(spec, ROOT,
+                      SearchConfig(seeds=2, workers=0, max_candidates=1), (), None, game_from_source)
+    assert s.grammar.max_length == s.store.max_length == s.cfg.max_size == DEFAULT_MAX_SIZE
+    assert not s.cfg.baseline and not s.cfg.heldout
 
 
 def test_every_occurrence_gets_the_same_fragment(spec):

@@ -38,6 +38,11 @@ if _DIR is not None:
         numba.config.CACHE_DIR = _DIR  # type: ignore[attr-defined]
 
 
+# module name -> the source hashes its kernels are keyed on (so a module
+# depending on it is keyed on them too: the keys are transitive)
+_STAMPS: dict[str, dict[str, bytes]] = {}
+
+
 def cache_depends_on(namespace: dict, *modules) -> None:
     """Key the on-disk cache of every cached kernel defined in `namespace` (a
     module's globals) on the source files of `modules` too.
@@ -48,20 +53,25 @@ def cache_depends_on(namespace: dict, *modules) -> None:
     module's would go on loading the old machine code after that module was
     edited. With the modules' hashes added to the kernel's stamp, an edit to
     any of them makes the cached entry stale and the kernel compiles again.
-    Call it at the end of the module, before any kernel runs. (numba 0.68's
+    The keys are transitive: a listed module that called this itself brings
+    its own dependencies' hashes along. Call it at the end of the module,
+    before any kernel runs. (numba 0.68's
     cache internals, the pinned version; where they differ this does
     nothing.)"""
     import hashlib
 
     from numba.core.dispatcher import Dispatcher
 
-    extra = []
+    extra: dict[str, bytes] = {}
     for m in modules:
         with open(m.__file__, "rb") as f:
-            extra.append((os.path.basename(m.__file__), hashlib.sha256(f.read()).digest()))
+            extra[os.path.basename(m.__file__)] = hashlib.sha256(f.read()).digest()
+        extra.update(_STAMPS.get(m.__name__, {}))    # what that module's kernels depend on, in turn
+    _STAMPS[namespace["__name__"]] = extra
+    stamp = tuple(sorted(extra.items()))
     for obj in list(namespace.values()):
         if not isinstance(obj, Dispatcher) or obj.py_func.__module__ != namespace["__name__"]:
             continue
         index = getattr(getattr(obj, "_cache", None), "_cache_file", None)
         if index is not None and hasattr(index, "_source_stamp"):
-            index._source_stamp = (index._source_stamp, tuple(extra))
+            index._source_stamp = (index._source_stamp, stamp)
