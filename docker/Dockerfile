@@ -33,6 +33,7 @@ COPY beyond_grid ./beyond_grid
 COPY beyond_grid_cli ./beyond_grid_cli
 COPY synth ./synth
 COPY agent_tools ./agent_tools
+COPY beyond_grid_apps ./beyond_grid_apps
 COPY game_specs ./game_specs
 COPY experiments ./experiments
 # the README's install line, with the runtime extras

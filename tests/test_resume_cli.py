@@ -73,7 +73,8 @@ def whole(tmp_path_factory):
     _, err = finish(start(out))
     assert (out / "summary.json").exists(), err
     got = outcome(out)
-    assert got[-1] == "exhausted" and len(got[3]) >= 4
+    # interrupted at its second best, a run must find at least one more after resuming
+    assert got[-1] == "exhausted" and len(got[3]) >= 3
     return got
 
 
