@@ -4,8 +4,13 @@ renderer is far too slow in DIRECT mode).
 Solid tiles are dark, the floor light, changed (`E`) surface tiles tinted;
 every live object is drawn in its template's colour and shape, moving ones
 with a line for their heading, held objects as a dot on their holder; the
-score and the time run along the top. A still picture (`.png`) also traces
-the path of the first player object.
+score and the time run along the top. A still picture (`.png`) shows the
+whole episode at once (`Painter.story`): the policy's object's path coloured
+by time (blue at the start, through magenta, to orange at the end), a ring
+where it started, a mark where its score changed (green up, red down; at
+most MAX_MARKS of them, so a coverage game's thousands are left to its tinted
+tiles), a cross where it died, and every other moving object's path faint in
+its own colour.
 """
 from __future__ import annotations
 
@@ -19,6 +24,9 @@ WALL = (70, 72, 80)
 CHANGED = (196, 214, 170)       # an `E` surface tile: cut, cleaned, visited
 TEXT = (20, 20, 24)
 BANNER = 22                     # pixels of text band above the arena
+START, MIDDLE, END = (40, 90, 220), (200, 50, 170), (250, 150, 20)   # a path's colour over time
+GAIN, LOSS, DEATH = (20, 150, 60), (210, 30, 30), (200, 0, 0)
+MAX_MARKS = 60                  # score changes marked on a still picture, at most
 
 
 class Painter:
@@ -53,15 +61,13 @@ class Painter:
         d.rectangle([0, 0, self.w, BANNER - 1], fill=(255, 255, 255))
         return img
 
-    def draw(self, state, trail: list | None = None) -> Image.Image:
+    def draw(self, state) -> Image.Image:
         img = self._background.copy()
         d = ImageDraw.Draw(img)
         solid = self.level.solid
         surface = state.surface
         for i, j in zip(*((surface == "E") & ~solid).nonzero()):
             self._cell(d, int(i), int(j), CHANGED)
-        if trail and len(trail) > 1:
-            d.line([self.px(x, y) for x, y in trail], fill=(90, 120, 220), width=2)
         for o in state.objects():
             if state.holder[o] >= 0:
                 continue
@@ -69,6 +75,46 @@ class Painter:
         secs = state.frame / FPS
         d.text((6, 5), f"{self.spec.name}  seed {state.seed}   score {format_score(state.score)}   "
                        f"t {secs:5.1f}s", fill=TEXT, font=self.font)
+        return img
+
+    def story(self, state, path: list, others: list, marks: list, death) -> Image.Image:
+        """The still picture of an episode (or of its first `state.frame`
+        frames): `path` the policy's object's positions, frame by frame;
+        `others` the other moving objects' paths, as (template, points);
+        `marks` (x, y, change) where the score changed; `death` (x, y,
+        frame) where the policy's object died, or None."""
+        img = self._background.copy()
+        d = ImageDraw.Draw(img)
+        solid = self.level.solid
+        for i, j in zip(*((state.surface == "E") & ~solid).nonzero()):
+            self._cell(d, int(i), int(j), CHANGED)
+        for t, pts in others:
+            if len(pts) > 1:
+                faint = tuple(int(c + (255 - c) * 0.55) for c in self.colours[t])
+                d.line([self.px(x, y) for x, y in pts], fill=faint, width=1)
+        for o in state.objects():
+            if state.holder[o] < 0:
+                self._object(d, state, o)
+        xy = [self.px(x, y) for x, y in path]
+        for k in range(len(xy) - 1):
+            d.line([xy[k], xy[k + 1]], fill=_time_colour(k / max(1, len(xy) - 2)), width=3)
+        if xy:
+            r = max(4.0, self.scale * 0.3)
+            (sx, sy) = xy[0]
+            d.ellipse([sx - r, sy - r, sx + r, sy + r], outline=START, width=2)
+        if len(marks) <= MAX_MARKS:
+            for x, y, change in marks:
+                cx, cy = self.px(x, y)
+                r = max(3.0, self.scale * 0.15)
+                d.ellipse([cx - r, cy - r, cx + r, cy + r], fill=GAIN if change > 0 else LOSS, outline=TEXT)
+        if death is not None:
+            cx, cy = self.px(death[0], death[1])
+            r = max(5.0, self.scale * 0.35)
+            d.line([cx - r, cy - r, cx + r, cy + r], fill=DEATH, width=3)
+            d.line([cx - r, cy + r, cx + r, cy - r], fill=DEATH, width=3)
+        end = f"died at {death[2] / FPS:.1f}s" if death is not None else f"t {state.frame / FPS:.1f}s"
+        d.text((6, 5), f"{self.spec.name}  seed {state.seed}   score {format_score(state.score)}   {end}",
+               fill=TEXT, font=self.font)
         return img
 
     def _object(self, d, state, o: int):
@@ -99,6 +145,12 @@ class Painter:
                       outline=TEXT)
 
 
+def _time_colour(u: float) -> tuple[int, int, int]:
+    """A path's colour at fraction u of its time: START, MIDDLE, END."""
+    a, b, v = (START, MIDDLE, 2 * u) if u < 0.5 else (MIDDLE, END, 2 * u - 1)
+    return tuple(int(round(p + (q - p) * v)) for p, q in zip(a, b))      # type: ignore[return-value]
+
+
 def format_score(v: float) -> str:
     """A score as a picture or page shows it: whole numbers without a point."""
     return str(int(v)) if float(v).is_integer() else f"{v:.1f}"
@@ -127,7 +179,7 @@ def record(game, policy, seed: int, out: str | Path, every: int = 3, frame: int 
            progress=None) -> dict:
     """Play `policy` on `seed` and write `out`: an animated .gif or .mp4 (one
     picture every `every` frames, played back in real time) or a still .png
-    (the frame `frame`, default the last, with the path so far)."""
+    (the whole episode up to `frame`, default its end: `Painter.story`)."""
     out = Path(out)
     suffix = check_output(out)
     ep = game.episode(seed, policy)
@@ -136,21 +188,25 @@ def record(game, policy, seed: int, out: str | Path, every: int = 3, frame: int 
     player = _player_index(game)
     mine = [o for o in st.objects() if st.tpl[o] == player]
     me = mine[0] if mine else None
-    pictures, trail = [], []
+    still = suffix == ".png"
+    paths = _Paths(painter, st, me) if still else None
+    pictures = []
     last = frame if frame is not None else ep.frames_limit
-    if suffix != ".png":
+    if not still:
         pictures.append(painter.draw(ep.state))
     while not ep.done and ep.frame < last:
+        score = ep.score
         ep.step()
         st = ep.state
-        if me is not None and st.alive[me] and st.tpl[me] == player:
-            trail.append((float(st.x[me]), float(st.y[me])))
-        if suffix != ".png" and (ep.frame % every == 0 or ep.done):
+        if paths is not None:
+            paths.add(st, ep.score - score)
+        elif ep.frame % every == 0 or ep.done:
             pictures.append(painter.draw(st))
         if progress is not None:
             progress(ep.frame, ep.frames_limit)
-    if suffix == ".png":
-        painter.draw(ep.state, trail).save(out)
+    info = {"score": ep.score, "frames": ep.frame, "file": str(out), "seed": seed}
+    if paths is not None:
+        painter.story(st, paths.path, paths.others(), paths.marks, paths.death).save(out)
     elif suffix == ".gif":
         duration = int(round(1000 * every / FPS))
         pictures[0].save(out, save_all=True, append_images=pictures[1:], duration=duration, loop=0,
@@ -161,4 +217,56 @@ def record(game, policy, seed: int, out: str | Path, every: int = 3, frame: int 
         with imageio.get_writer(out, fps=FPS / every, macro_block_size=1) as w:
             for p in pictures:
                 w.append_data(np.asarray(p))
-    return {"score": ep.score, "frames": ep.frame, "file": str(out), "seed": seed}
+    return info
+
+
+class _Paths:
+    """Where everything went, frame by frame, for a still picture: the
+    policy's object's path, score changes and death; the other moving
+    objects' paths (a slot's path ends when its object dies, and a new one
+    begins when the slot is reused)."""
+
+    def __init__(self, painter: Painter, st, me: int | None):
+        self.moving = painter.moving
+        self.me, self.tpl = me, (None if me is None else int(st.tpl[me]))
+        self.path: list[tuple[float, float]] = []
+        self.marks: list[tuple[float, float, float]] = []
+        self.death: tuple[float, float, int] | None = None
+        self.done: list[tuple[int, list]] = []
+        self.open: dict[int, tuple[int, list]] = {}
+        self._others(st)
+        if me is not None:
+            self.path.append((float(st.x[me]), float(st.y[me])))
+
+    def _others(self, st):
+        live = set()
+        for o in st.objects():
+            t = int(st.tpl[o])
+            if o == self.me or not self.moving[t] or st.holder[o] >= 0:
+                continue
+            live.add(o)
+            cur = self.open.get(o)
+            if cur is None or cur[0] != t:
+                if cur is not None:
+                    self.done.append(cur)
+                cur = self.open[o] = (t, [])
+            cur[1].append((float(st.x[o]), float(st.y[o])))
+        for o in [o for o in self.open if o not in live]:
+            self.done.append(self.open.pop(o))
+
+    def add(self, st, change: float):
+        self._others(st)
+        me = self.me
+        if me is None or self.death is not None:
+            return
+        if st.alive[me] and st.tpl[me] == self.tpl:
+            self.path.append((float(st.x[me]), float(st.y[me])))
+        else:
+            x, y = self.path[-1]
+            self.death = (x, y, st.frame)
+        if change:
+            x, y = self.path[-1]
+            self.marks.append((x, y, change))
+
+    def others(self) -> list[tuple[int, list]]:
+        return self.done + list(self.open.values())

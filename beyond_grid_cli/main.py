@@ -581,7 +581,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replay.html (interactive: the program with the branch taken at each frame), "
                         "out.gif, out.mp4 (needs the viz extra) or out.png")
     p.add_argument("--every", type=int, default=3, help="animation: one picture every N frames (default 3)")
-    p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows it)")
+    p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows the episode up to it)")
     p.set_defaults(fn=cmd_render)
 
     p = sub.add_parser("search", help="bottom-up policy search (docs/search.md)",

@@ -12,7 +12,7 @@
                     scores on the search and held-out seeds, counters, timing,
                     expressions per size
     progress.png    best score over time
-    best.png        a top-down picture of the best program on the first seed
+    best.png        the best program's episode on the first seed, in one picture
 """
 from __future__ import annotations
 
