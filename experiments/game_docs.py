@@ -111,7 +111,8 @@ def page(name: str, scores: dict) -> str:
     lines += ["", f"Per seed ({spec.seeds[0]}, {spec.seeds[0] + 1}, ...):", "", "```text"]
     lines += [f"{k}: " + " ".join(format_score(v) for v in scores[k]) for k in KINDS]
     lines += ["```", "",
-              f"![{spec.name}: the reference policy on seed {spec.seeds[0]}, with its path]"
+              f"![{spec.name}: the reference policy's episode on seed {spec.seeds[0]}: its path coloured by time, "
+              f"blue to orange, score changes and death marked, the others' paths faint]"
               f"(../images/{slug(name)}.png)", ""]
     return "\n".join(lines)
 
