@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 
-from dsl.compiler import _HELPERS, _Gen
+from dsl.compiler import HELPERS, ScalarGen
 from dsl.env import Env
 from dsl.errors import DslError
 from dsl.syntax import Node, parse, to_text
@@ -112,7 +112,7 @@ def if_paths(node: Node) -> list[Path]:
     return found
 
 
-class _ProbeGen(_Gen):
+class _ProbeGen(ScalarGen):
     """The compiler's code generator, with each `if`'s condition and each
     storage read passed through a recorder."""
 
@@ -199,7 +199,7 @@ class Probe:
         if env.binders:
             lines.append("    " + ", ".join(f"b{k}" for k in range(len(env.binders))) + ", = binders")
         lines.append(f"    return {body}")
-        namespace = dict(_HELPERS)
+        namespace = dict(HELPERS)
         namespace.update(gen.consts)
         namespace["_if"] = self._if
         namespace["_less"] = self._less

@@ -44,7 +44,7 @@ import numpy as np
 
 from dsl.env import Env
 from dsl.errors import DslError
-from dsl.grammar import CONSTANT
+from dsl.forms import FORMS, HAND, NOT_COMPILED, Const, impure
 from dsl.syntax import Node, to_text
 from dsl.typecheck import analyse
 from dsl.types import Type
@@ -86,39 +86,15 @@ WIDTH = {Type.VOID: 0, Type.BOOL: 1, Type.FLOAT: 1, Type.OBJECT: 1, Type.TEMPLAT
 MAX_LOOPS = 16          # nested maxDirection/closest loops the VM keeps state for
 MAX_BINDERS = 32
 
-# grammar row (op) -> opcode, for rows that are plain postfix: arguments in
-# order, then the opcode
-_POSTFIX = {
-    "MULT_FF": "MUL", "PLUS_FF": "ADD", "MINUS_FF": "SUB", "OPP_F": "NEG", "SQUARE": "SQUARE",
-    "X2_F": "X2", "LESS": "LESS", "EEQ_O": "EQ", "EEQ_T": "EQ", "EEQ_F": "EQ", "NOT": "NOT",
-    "AND": "AND", "OR": "OR", "DOTPRODUCT": "DOT", "ALIGNMENT_VV": "ALIGNMENT",
-    "ALIGNED": "ALIGNED", "PLUS_VV": "VADD", "MINUS_VV": "VSUB", "MULT_FV": "MULFV",
-    "X2_V": "X2V", "LEFT": "LEFT", "RIGHT": "RIGHT", "DIR": "DIR", "TO": "TO", "FROM": "FROM",
-    "GO": "GO", "TURN": "TURN", "GOTO": "GOTO", "USE": "USE", "DISTANCE_OO": "DISTANCE",
-    "NEAR": "NEAR", "SEES": "SEES", "EQUIPPED": "EQUIPPED", "HOLDER": "HOLDER",
-    "GET_TEMPLATE": "GETTPL", "AMOUNT": "AMOUNT", "CLOSEST_T": "CLOSEST_T",
-    "BEAMCAST": "BEAMCAST", "RAYDIST": "RAYDIST", "GAP": "GAP", "RUNDIST": "RUNDIST",
-    "TILE": "TILE",
-}
-# rows that push a constant
-_CONSTS = {"CONSTANT": CONSTANT, "NONE": -1.0, "FALSE": 0.0, "TRUE": 1.0,
-           "ALL": 0.0, "ALL_VISIBLE": 1.0}
-# rows compiled by hand below
-_SPECIAL = frozenset({"DBVAR", "SELF", "IF_U", "IF", "SEQ", "MAX_DIRECTION", "CLOSEST",
-                      "FLOAT", "TILE_VALUE", "TEMPLATE", "LOAD"})
-
-# The constructs not compiled yet, with why (the native engine's second step).
-UNSUPPORTED: dict[str, str] = {
-    **{op: "an effect" for op in (
-        "STORE", "CHANGE_TILE_TO", "CREATE", "PUTON", "DAMAGE", "DESTROY", "DROP", "THROW",
-        "REWARD", "POSITION_FF", "POSITION_V", "PAR")},
-    "FOR": "a statement loop (its bodies are effects)",
-    "FOREACH": "a statement loop (its bodies are effects)",
-    **{op: "randomness (the draw function is the PCG32 work's)" for op in
-       ("UNIFORM", "COIN", "RANDOM_DIRECTION")},
-}
+# dsl.forms' bytecode column, by kind: rows that are plain postfix (arguments
+# in order, then the opcode), rows that push a constant, rows compiled by
+# hand below, rows not compiled yet (with why)
+_POSTFIX = {op: f.bytecode for op, f in FORMS.items()
+            if isinstance(f.bytecode, str) and f.bytecode in OPCODES}
+_CONSTS = {op: f.bytecode.value for op, f in FORMS.items() if isinstance(f.bytecode, Const)}
+_SPECIAL = frozenset(op for op, f in FORMS.items() if f.bytecode == HAND)
+UNSUPPORTED: dict[str, str] = {op: str(f.bytecode) for op, f in FORMS.items() if f.bytecode in NOT_COMPILED}
 SUPPORTED: frozenset[str] = frozenset(_POSTFIX) | frozenset(_CONSTS) | _SPECIAL
-RANDOM_OPS = frozenset({"UNIFORM", "COIN", "RANDOM_DIRECTION"})
 
 
 class Program(NamedTuple):
@@ -132,20 +108,7 @@ class Program(NamedTuple):
 
 
 def _pure(node: Node, res, bs: tuple) -> bool:
-    """Whether evaluating node draws no random numbers and has no effect
-    (dsl.compiler's `impure`, negated)."""
-    kind, data, _ = res.get(node, bs)
-    if kind != "rule":
-        return True
-    if data.effect or data.op in RANDOM_OPS:
-        return False
-    for k, a in enumerate(node.args):
-        if data.op == "STORE" and k == 0:
-            continue
-        inner = bs + (data.binder_type,) if data.binder_arg == k else bs
-        if not _pure(a, res, inner):
-            return False
-    return True
+    return not impure(node, res, bs)
 
 
 class _Emitter:

@@ -16,11 +16,13 @@ scalar evaluations with the same result.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from dsl.env import Env
 from dsl.errors import DslError
+from dsl.forms import FORMS, HAND, impure
 from dsl.grammar import (
     ALIGNMENT_POWER,
     CLOSEST_START,
@@ -51,12 +53,17 @@ ROT_C = np.array([math.cos(k * DIRECTION_STEP) for k in OFFSETS])
 ROT_S = np.array([math.sin(k * DIRECTION_STEP) for k in OFFSETS])
 _GC, _GS = math.cos(GAP_ANGLE), math.sin(GAP_ANGLE)
 
-RANDOM_OPS = frozenset({"UNIFORM", "COIN", "RANDOM_DIRECTION"})
-# ops whose array form the vectorised maxDirection body knows
-_VEC_OPS = frozenset({
-    "LEFT", "RIGHT", "MINUS_VV", "PLUS_VV", "MULT_FV", "X2_V", "MULT_FF", "X2_F", "SQUARE",
-    "PLUS_FF", "MINUS_FF", "OPP_F", "DOTPRODUCT", "ALIGNMENT_VV", "RAYDIST", "GAP", "RUNDIST",
-})
+# What generated code may call: the functions marked @_helper below and
+# these constants (no scan of the module's names).
+HELPERS: dict[str, Any] = {"PASS": PASS, "ZERO": ZERO, "NAN": NAN, "INF": INF, "NONE": NONE}
+
+
+def _helper(fn):
+    HELPERS[fn.__name__] = fn
+    return fn
+
+# ops whose array form the vectorised maxDirection body knows (dsl.forms' vector column)
+_VEC_OPS = frozenset(op for op, f in FORMS.items() if f.vector)
 _RAY_KIND = {"RAYDIST": 0, "GAP": 1, "RUNDIST": 2}
 _RAY_NAMES = frozenset({"raydist", "gap", "rundist"})
 
@@ -65,6 +72,7 @@ _RAY_NAMES = frozenset({"raydist", "gap", "rundist"})
 # scalar helpers (the constructs that need more than an expression)
 # ---------------------------------------------------------------------------
 
+@_helper
 def _fmin(a, b):
     """.NET MathF.Min: NaN if either is NaN."""
     if a != a or b != b:
@@ -72,12 +80,14 @@ def _fmin(a, b):
     return a if a < b else b
 
 
+@_helper
 def _fmax(a, b):
     if a != a or b != b:
         return NAN
     return a if a > b else b
 
 
+@_helper
 def _fdiv(a, b):
     """IEEE division (Python raises on /0)."""
     if b != 0.0:
@@ -87,14 +97,17 @@ def _fdiv(a, b):
     return math.copysign(INF, a) * math.copysign(1.0, b)
 
 
+@_helper
 def _and(a, b):          # both sides evaluated (the original's AND)
     return bool(a) and bool(b)
 
 
+@_helper
 def _or(a, b):
     return bool(a) or bool(b)
 
 
+@_helper
 def _go(v):
     x, y = v
     if x == 0.0 and y == 0.0:
@@ -102,15 +115,18 @@ def _go(v):
     return (1, False, x, y)
 
 
+@_helper
 def _turn(v):
     return (0, False, v[0], v[1])
 
 
+@_helper
 def _use(rt, me):
     h = rt.heading(me)
     return (0, True, h[0], h[1])
 
 
+@_helper
 def _goto(rt, me, o):
     if o < 0:
         return PASS
@@ -135,10 +151,12 @@ def _goto(rt, me, o):
     return (1, False, vx, vy)
 
 
+@_helper
 def _dir(rt, o):
     return ZERO if o < 0 else rt.heading(o)
 
 
+@_helper
 def _to(rt, me, o):
     if o < 0 or o == rt.equipped(me):
         return ZERO
@@ -151,6 +169,7 @@ def _to(rt, me, o):
     return (vx / n, vy / n)
 
 
+@_helper
 def _from(rt, me, o):
     if o < 0 or o == rt.equipped(me):
         return ZERO
@@ -163,12 +182,14 @@ def _from(rt, me, o):
     return (-vx / n, -vy / n)
 
 
+@_helper
 def _distance(rt, a, b):
     if a < 0 or b < 0:
         return rt.width + rt.height
     return rt.body_gap(a, b) - NEAR_DISTANCE
 
 
+@_helper
 def _alignment(a, b):
     ax, ay = a
     bx, by = b
@@ -183,6 +204,7 @@ def _alignment(a, b):
     return math.sqrt(math.sqrt(base))
 
 
+@_helper
 def _unit(v):
     """(ux, uy, status): status 0 ok, -1 near-zero (|v|^2 < 1e-6), 1 NaN or
     infinite."""
@@ -196,6 +218,7 @@ def _unit(v):
     return x / n, y / n, 0
 
 
+@_helper
 def _raydist(rt, me, v):
     ux, uy, bad = _unit(v)
     if bad:
@@ -203,6 +226,7 @@ def _raydist(rt, me, v):
     return float(rt.sweep(me, ux, uy))
 
 
+@_helper
 def _gap(rt, me, v):
     ux, uy, bad = _unit(v)
     if bad:
@@ -214,6 +238,7 @@ def _gap(rt, me, v):
     return _fmax(abs(dv - dl), abs(dv - dr))
 
 
+@_helper
 def _targets(rt, t):
     """(positions, radius, speed) of the objects of template t (radius and
     speed are the template's, as the original's t.size and t.speed)."""
@@ -224,6 +249,7 @@ def _targets(rt, t):
     return [rt.pos(o) for o in objs], rt.radius(o), rt.speed(o)
 
 
+@_helper
 def _circle_dist(rt, me, ux, uy, px, py):
     R = 0.25 * (rt.width + rt.height)
     rr = R - rt.radius(me)
@@ -232,6 +258,7 @@ def _circle_dist(rt, me, ux, uy, px, py):
     return -dot + math.sqrt(disc) if disc >= 0.0 else NAN
 
 
+@_helper
 def _rundist(rt, me, v, t):
     ux, uy, bad = _unit(v)
     if bad:
@@ -263,6 +290,7 @@ def _rundist(rt, me, v, t):
     return _fmin(_circle_dist(rt, me, ux, uy, px, py), _fmin(best, ray))
 
 
+@_helper
 def _tile(rt, me, v):
     px, py = rt.pos(me)
     x = px + v[0]
@@ -272,18 +300,21 @@ def _tile(rt, me, v):
     return rt.surface(x, y) == "E"
 
 
+@_helper
 def _near(rt, a, b):
     if a < 0 or b < 0:
         return False
     return rt.body_gap(a, b) <= NEAR_DISTANCE
 
 
+@_helper
 def _sees(rt, a, b):
     if a < 0 or b < 0:
         return False
     return bool(rt.line_of_sight(a, b))
 
 
+@_helper
 def _beamcast(rt, me, v):
     x, y = v
     n = math.sqrt(x * x + y * y)
@@ -292,10 +323,12 @@ def _beamcast(rt, me, v):
     return rt.beamcast(me, x / n, y / n)
 
 
+@_helper
 def _equipped(rt, o):
     return NONE if o < 0 else rt.equipped(o)
 
 
+@_helper
 def _holder(rt, o):
     return NONE if o < 0 else rt.holder(o)
 
@@ -303,6 +336,7 @@ def _holder(rt, o):
 _CLOSEST_OF: dict = {}       # runtime type -> its closest_of method (the engine's), or None
 
 
+@_helper
 def _closest_t(rt, origin, t, visible):
     if origin < 0:
         return NONE
@@ -322,6 +356,7 @@ def _closest_t(rt, origin, t, visible):
     return best
 
 
+@_helper
 def _closest_pt(rt, origin, t, pred, visible):
     """_closest_p for a pure predicate that only objects of template t can
     pass (its first conjunct tests for t): the same answer over rt.objects_of(t),
@@ -338,6 +373,7 @@ def _closest_pt(rt, origin, t, pred, visible):
     return best
 
 
+@_helper
 def _closest_p(rt, origin, pred, visible, pure):
     if origin < 0:
         return NONE
@@ -360,16 +396,19 @@ def _closest_p(rt, origin, pred, visible, pure):
     return best
 
 
+@_helper
 def _amount(rt, t):
     return float(len(rt.objects_of(t))) if t >= 0 else 0.0
 
 
+@_helper
 def _foreach(rt, t, body):
     if t >= 0:
         for o in list(rt.objects_of(t)):
             body(o)
 
 
+@_helper
 def _for(n, body):
     c = n
     while c > 0.0:
@@ -377,41 +416,49 @@ def _for(n, body):
         c -= 1.0
 
 
+@_helper
 def _damage(rt, target, amount, source):
     if target >= 0:
         rt.damage(target, amount, source)
 
 
+@_helper
 def _destroy(rt, o):
     if o >= 0:
         rt.destroy(o)
 
 
+@_helper
 def _throw(rt, o, v):
     if o >= 0:
         rt.throw(o, v[0], v[1])
 
 
+@_helper
 def _position(rt, o, x, y):
     if o >= 0:
         rt.set_position(o, x, y)
 
 
+@_helper
 def _position_v(rt, o, v):
     if o >= 0:
         rt.set_position(o, v[0], v[1])
 
 
+@_helper
 def _put_on(rt, item, holder):
     if item >= 0 and holder >= 0:
         rt.put_on(item, holder)
 
 
+@_helper
 def _directions(rt, me):
     hx, hy = rt.heading(me)
     return hx * ROT_C - hy * ROT_S, hx * ROT_S + hy * ROT_C
 
 
+@_helper
 def _best(f, ux, uy):
     """max * argmax over the 32 values in order: strict > from -1e6 (ties to
     the first), NaN never wins."""
@@ -435,6 +482,7 @@ _DIRS: dict = {}
 _CUR = [None]
 
 
+@_helper
 def _dirs_of(hx, hy):
     """maxDirection's 32 directions around the heading (hx, hy), as read-only
     arrays kept per heading with their derived arrays (a zero component is
@@ -454,6 +502,7 @@ def _dirs_of(hx, hy):
     return got
 
 
+@_helper
 def _maxdir_vec(rt, me, body):
     hx, hy = rt.heading(me)
     entry = _dirs_of(hx, hy)
@@ -465,6 +514,7 @@ def _maxdir_vec(rt, me, body):
     return _best(f, ux, uy)
 
 
+@_helper
 def _maxdir_loop(rt, me, body):
     ux, uy = _directions(rt, me)
     best, arg = MAX_DIRECTION_START, None
@@ -482,11 +532,13 @@ def _maxdir_loop(rt, me, body):
 # array helpers (inside a vectorised maxDirection body)
 # ---------------------------------------------------------------------------
 
+@_helper
 def _normed(x, y):
     n = np.sqrt(x * x + y * y)
     return x / n, y / n
 
 
+@_helper
 def _normed_v(v):
     """(x / |v|, y / |v|), kept for maxDirection's own directions."""
     x, y = v
@@ -499,6 +551,7 @@ def _normed_v(v):
     return _normed(x, y)
 
 
+@_helper
 def _alignment_v(a, b):
     nax, nay = _normed_v(a)
     nbx, nby = _normed_v(b)
@@ -511,6 +564,7 @@ def _alignment_v(a, b):
 _SHAPE = (NUM_RAYS,)
 
 
+@_helper
 def _unit_v(v):
     """(ux, uy, small, nan) for an array vector: small/nan are None when no
     direction is near-zero/non-finite, else bool masks (those directions get
@@ -525,6 +579,7 @@ def _unit_v(v):
     return _unit_v_arrays(x, y)
 
 
+@_helper
 def _unit_v_arrays(x, y):
     if type(x) is not np.ndarray or x.shape != _SHAPE:
         x = np.broadcast_to(np.asarray(x, dtype=float), _SHAPE)
@@ -545,6 +600,7 @@ def _unit_v_arrays(x, y):
     return np.where(bad, 1.0, x / n), np.where(bad, 0.0, y / n), small, nan
 
 
+@_helper
 def _rundist_v(rt, me, ux, uy, ray, t):
     """rundist over the 32 directions (runs inside np.errstate(all="ignore"))."""
     px, py = rt.pos(me)
@@ -580,6 +636,7 @@ def _rundist_v(rt, me, ux, uy, ray, t):
 _LAST_GAP = [None, None]
 
 
+@_helper
 def _gap_dirs(u):
     """gap's 96 directions for the unit directions u (ux, uy, ...): u, u
     rotated by -2pi/128, u rotated by +2pi/128, concatenated (kept for the
@@ -599,6 +656,7 @@ def _gap_dirs(u):
     return got
 
 
+@_helper
 def _gap_arrays(u):
     ux, uy = u[0], u[1]
     gx = np.concatenate((ux, ux * _GC + uy * _GS, ux * _GC - uy * _GS))
@@ -608,6 +666,7 @@ def _gap_arrays(u):
     return gx, gy
 
 
+@_helper
 def _rays_v(rt, me, *requests):
     """Every ray request of one maxDirection body in one rt.sweep call.
     A request is (kind, vector, template): kind 0 raydist, 1 gap, 2 rundist."""
@@ -654,77 +713,21 @@ def _rays_v(rt, me, *requests):
     return out
 
 
-_HELPERS = {name: obj for name, obj in globals().items()
-            if name.startswith("_") and callable(obj) and not name.startswith("__")}
-_HELPERS.update(PASS=PASS, ZERO=ZERO, NAN=NAN, INF=INF, NONE=NONE)
-
-
 # ---------------------------------------------------------------------------
 # code generation
 # ---------------------------------------------------------------------------
 
-# Rules compiled by filling their arguments' source, in order, into a template.
-_TEMPLATES = {
-    "USE": "_use(rt, me)",
-    "GO": "_go({})",
-    "TURN": "_turn({})",
-    "GOTO": "_goto(rt, me, {})",
-    "EEQ_O": "({} == {})",
-    "EEQ_T": "({} == {})",
-    "EEQ_F": "({} == {})",
-    "LESS": "({} < {})",
-    "MULT_FF": "({} * {})",
-    "DISTANCE_OO": "_distance(rt, {}, {})",
-    "X2_F": "(2.0 * {})",
-    "SELF": "me",
-    "NONE": "-1",
-    "TO": "_to(rt, me, {})",
-    "FROM": "_from(rt, me, {})",
-    "FALSE": "False",
-    "TRUE": "True",
-    "RAYDIST": "_raydist(rt, me, {})",
-    "RUNDIST": "_rundist(rt, me, {}, {})",
-    "GAP": "_gap(rt, me, {})",
-    "TILE": "_tile(rt, me, {})",
-    "NEAR": "_near(rt, {}, {})",
-    "SEES": "_sees(rt, {}, {})",
-    "FOR": "_for({}, lambda: {})",
-    "NOT": "(not {})",
-    "AND": "_and({}, {})",
-    "OR": "_or({}, {})",
-    "COIN": "rt.coin(me)",
-    "CHANGE_TILE_TO": "rt.change_tile(me, {})",
-    "PLUS_FF": "({} + {})",
-    "MINUS_FF": "({} - {})",
-    "OPP_F": "(-{})",
-    "UNIFORM": "rt.uniform(me, {}, {})",
-    "AMOUNT": "_amount(rt, {})",
-    "HOLDER": "_holder(rt, {})",
-    "CLOSEST_T": "_closest_t(rt, {}, {}, {})",
-    "BEAMCAST": "_beamcast(rt, me, {})",
-    "CREATE": "rt.create({})",
-    "RANDOM_DIRECTION": "rt.random_direction(me)",
-    "GET_TEMPLATE": "rt.template_of({})",
-    "ALL": "0",
-    "ALL_VISIBLE": "1",
-    "PUTON": "_put_on(rt, {}, {})",
-    "DAMAGE": "_damage(rt, {}, {}, {})",
-    "DESTROY": "_destroy(rt, {})",
-    "DROP": "rt.drop(me)",
-    "THROW": "_throw(rt, {}, {})",
-    "REWARD": "rt.reward({})",
-    "POSITION_FF": "_position(rt, {}, {}, {})",
-    "POSITION_V": "_position_v(rt, {}, {})",
-    "PAR": "rt.rewrite_tiles({}, {})",
-}
-_TEMPLATES_N = {op: (t, t.count("{}")) for op, t in _TEMPLATES.items()}
+# Rules compiled by filling their arguments' source, in order, into a template
+# (dsl.forms' scalar column; HAND rows are written by ScalarGen.rule).
+_TEMPLATES_N = {op: (f.scalar, f.scalar.count("{}")) for op, f in FORMS.items() if f.scalar != HAND}
 
 
 class _NotVector(Exception):
     """This maxDirection body needs the scalar loop."""
 
 
-class _Gen:
+class ScalarGen:
+    """The scalar form's code generator (dsl.branches' probe compiler extends it)."""
     def __init__(self, res):
         self.res = res
         self.n = 0
@@ -747,17 +750,7 @@ class _Gen:
     # --- purity / dependence ------------------------------------------------------
     def impure(self, node: Node, bs: tuple) -> bool:
         """Whether evaluating node draws random numbers or has effects."""
-        kind, data, _ = self.kind(node, bs)
-        if kind == "rule":
-            if data.effect or data.op in RANDOM_OPS:
-                return True
-            for k, a in enumerate(node.args):
-                inner = bs + (data.binder_type,) if data.binder_arg == k else bs
-                if data.op == "STORE" and k == 0:
-                    continue
-                if self.impure(a, inner):
-                    return True
-        return False
+        return impure(node, self.res, bs)
 
     @staticmethod
     def depends(node: Node, level: int) -> bool:
@@ -947,7 +940,7 @@ class _Gen:
 
 
 def _compile_source(node: Node, res, env: Env) -> tuple[str, dict]:
-    gen = _Gen(res)
+    gen = ScalarGen(res)
     body = gen.expr(node, env.binders)
     lines = ["def _program(rt, me, binders=()):"]
     if env.binders:
@@ -979,7 +972,7 @@ def compile_expr(node: Node, env: Env, *, expected: Type | None = None,
         raise DslError("a program with a hole cannot be compiled; fill the hole first",
                        source=source, line=line, col=col, origin=origin)
     text, consts = _compile_source(node, res, env)
-    namespace = dict(_HELPERS)
+    namespace = dict(HELPERS)
     namespace.update(consts)
     try:
         code = compile(text, f"<dsl: {to_text(node)[:60]}>", "exec")

@@ -31,8 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from dsl.compiler import RANDOM_OPS, compile_expr
+from dsl.compiler import compile_expr
 from dsl.env import Env
+from dsl.forms import FORMS, impure
 from dsl.grammar import CONSTANT
 from dsl.syntax import Node
 from dsl.typecheck import analyse
@@ -61,13 +62,8 @@ class Frames:
         raise NotImplementedError
 
 
-# the rules evaluated here; every other rule outside a binder is a leaf
-COMPOSED = frozenset({
-    "IF_U", "LESS", "EEQ_F", "EEQ_O", "EEQ_T", "NOT", "AND", "OR", "MULT_FF", "X2_F", "SQUARE",
-    "PLUS_FF", "MINUS_FF", "OPP_F", "LEFT", "RIGHT", "MINUS_VV", "PLUS_VV", "MULT_FV", "X2_V",
-    "DOTPRODUCT", "ALIGNED", "ALIGNMENT_VV", "CONSTANT", "TRUE", "FALSE", "NONE", "SELF", "GO",
-    "TURN", "USE",
-})
+# the rules evaluated here (dsl.forms' frames column); every other rule outside a binder is a leaf
+COMPOSED = frozenset(op for op, f in FORMS.items() if f.frames)
 
 
 class Plan:
@@ -89,19 +85,7 @@ def frame_plan(node: Node, env: Env, expected: Type = Type.ACTION) -> Plan:
     _, res = analyse(node, env, expected)
     leaves: dict[Node, tuple] = {}
 
-    def impure(n: Node, bs: tuple) -> bool:
-        kind, data, _ = res.get(n, bs)
-        if kind != "rule":
-            return False
-        if data.effect or data.op in RANDOM_OPS:
-            return True
-        for k, a in enumerate(n.args):
-            inner = bs + (data.binder_type,) if data.binder_arg == k else bs
-            if impure(a, inner):
-                return True
-        return False
-
-    if impure(node, env.binders):
+    if impure(node, res, env.binders):
         raise NotPlannable("the program draws random numbers or has effects")
 
     def leaf(n: Node, t: Type) -> Callable:

@@ -1,6 +1,5 @@
 """Parsing (with the original's sugar), printing, sizes, the grammar table,
 and the one-line error messages."""
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
@@ -127,15 +126,6 @@ def test_grammar_rows_are_consistent():
     assert BY_OP["TILE"].requires == "tiles" and BY_OP["PAR"].requires == "tiles"
     assert BY_OP["USE"].requires == "use"
     assert "!=" in SUGAR and "-=" in SUGAR
-
-
-def test_every_row_has_a_meaning_in_the_compiler():
-    import dsl.compiler as c
-    src = Path(c.__file__).read_text()
-    for r in RULES:
-        if r.op in ("FLOAT", "TILE_VALUE", "TEMPLATE", "LOAD", "DBVAR"):
-            continue
-        assert f'"{r.op}"' in src, r.op
 
 
 # --- errors ------------------------------------------------------------------------------------

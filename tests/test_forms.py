@@ -1,0 +1,122 @@
+"""dsl.forms: every grammar rule has a row, and every form a row claims
+compiles an instance of the rule (the scalar form always; bytecode unless
+the row says it is not compiled yet, and then the error names it; the
+vectorised maxDirection body and the frame plan as their columns say)."""
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from dsl.bytecode import compile_bytecode
+from dsl.compiler import HELPERS, compile_expr
+from dsl.env import Env
+from dsl.errors import DslError
+from dsl.forms import FORMS, HAND, NOT_COMPILED, RANDOM_OPS, Const
+from dsl.frames import NotPlannable, frame_plan
+from dsl.grammar import RULES
+from dsl.syntax import parse
+from dsl.types import Type
+
+ENV = Env(names={"s": (0, Type.FLOAT)}, templates=("A", "B"), effects=True, tiles=True)
+POLICY_ENV = Env(names={"s": (0, Type.FLOAT)}, templates=("A", "B"), tiles=True)
+
+# an instance of each argument type
+SAMPLE = {"float": "1.5", "bool": "true", "vector": "(dir self)", "object": "self", "template": "A",
+          "list": "all", "tile": '"E"', "action": "(go (dir self))", "void": "(reward 1)", "any": "(reward 1)",
+          "name": "s"}
+# the rows with no plain (name args...) instance
+LITERAL = {"DBVAR": "(maxDirection (raydist #0))", "FLOAT": "1.5", "TILE_VALUE": '"E"', "TEMPLATE": "A",
+           "LOAD": "s", "SEQ": "(seq (dir self) 1.5)", "IF": "(if true 1.5 2.5)",
+           "MAX_DIRECTION": "(maxDirection (raydist #0))", "CLOSEST": "(closest self (== (getTemplate #0) A) all)",
+           "EEQ_F": "(== 1.5 2.5)", "EEQ_T": "(== A B)", "STORE": "(= s 1.5)"}
+
+
+def instance(rule) -> str:
+    if rule.op in LITERAL:
+        return LITERAL[rule.op]
+    if not rule.args:
+        return rule.name
+    return "(" + " ".join([rule.name] + [SAMPLE[str(a)] for a in rule.args]) + ")"
+
+
+def test_every_rule_has_one_row():
+    assert set(FORMS) == {r.op for r in RULES}
+    assert len(FORMS) == len(RULES)
+
+
+def test_the_templates_call_only_exported_helpers():
+    for op, f in FORMS.items():
+        if f.scalar != HAND:
+            for name in re.findall(r"\b(_[a-z_]+)\(", f.scalar):
+                assert name in HELPERS, (op, name)
+
+
+def test_the_random_rules_are_the_ones_that_draw():
+    """RANDOM_OPS (what `impure` and the memo treat as drawing) are the rows
+    whose scalar form calls the runtime's generator."""
+    draws = {op for op, f in FORMS.items() if re.search(r"rt\.(uniform|coin|random_direction)\(", f.scalar)}
+    assert draws and draws == RANDOM_OPS
+
+
+@pytest.mark.parametrize("rule", RULES, ids=lambda r: r.op)
+def test_each_rule_compiles_in_its_forms(rule):
+    f = FORMS[rule.op]
+    text = instance(rule)
+    node = parse(text)
+    fn = compile_expr(node, ENV)                   # the scalar form: every rule
+    assert fn.source
+    if f.bytecode in NOT_COMPILED:
+        with pytest.raises(DslError, match=re.escape(str(f.bytecode))):
+            compile_bytecode(node, ENV)
+    else:
+        prog = compile_bytecode(node, ENV)
+        assert len(prog.code) > 0
+        if isinstance(f.bytecode, Const):
+            assert list(prog.consts) == [f.bytecode.value] or f.bytecode.value in list(prog.consts)
+
+
+VECTOR_ARG = [r for r in RULES if "vector" in [str(a) for a in r.args] and r.ret in (Type.FLOAT, Type.VECTOR)]
+
+
+def _body(rule) -> str:
+    """A float maxDirection body that reads #0 through `rule` alone."""
+    args = ["#0" if str(a) == "vector" else SAMPLE[str(a)] for a in rule.args]
+    inner = "(" + " ".join([rule.name] + args) + ")"
+    return inner if rule.ret is Type.FLOAT else f"(dotproduct {inner} (dir self))"
+
+
+@pytest.mark.parametrize("rule", VECTOR_ARG, ids=lambda r: r.op)
+def test_the_vector_column_says_which_maxdirection_bodies_vectorise(rule):
+    fn = compile_expr(parse(f"(go (maxDirection {_body(rule)}))"), POLICY_ENV)
+    vectorised = "_maxdir_vec" in fn.source
+    assert vectorised == (FORMS[rule.op].vector and FORMS["DOTPRODUCT"].vector), fn.source
+
+
+LITERALS = ("DBVAR", "FLOAT", "TILE_VALUE", "TEMPLATE", "LOAD")
+
+
+@pytest.mark.parametrize("rule", [r for r in RULES if r.op not in LITERALS and r.ret in (
+    Type.FLOAT, Type.BOOL, Type.VECTOR, Type.ACTION, Type.OBJECT)], ids=lambda r: r.op)
+def test_the_frames_column_says_which_rules_a_plan_composes(rule):
+    """Inside rules a plan composes, an instance of a rule the frames column
+    composes is no leaf of the plan, and one of any other pure rule is a
+    leaf; an impure one makes the policy unplannable."""
+    text = instance(rule)
+    wrap = {Type.FLOAT: "(if (< {} 1.0) (go (dir self)) (turn (dir self)))",
+            Type.BOOL: "(if {} (go (dir self)) (turn (dir self)))",
+            Type.VECTOR: "(go {})", Type.OBJECT: "(if (== {} self) (go (dir self)) (turn (dir self)))",
+            Type.ACTION: "{}"}[rule.ret]
+    assert all(FORMS[op].frames for op in ("IF_U", "LESS", "EEQ_O", "GO", "TURN")) and not FORMS["DIR"].frames
+    node = parse(wrap.format(text))
+    try:
+        plan = frame_plan(node, POLICY_ENV)
+    except NotPlannable:
+        assert not FORMS[rule.op].frames
+        return
+    except DslError as exc:
+        assert rule.requires == "use" or "effect" in str(exc), exc
+        return
+    leaves = {str(n) for n, _fn, _t in plan.leaves}
+    assert leaves <= {"(dir self)", str(parse(text))}, leaves
+    assert (str(parse(text)) in leaves) != FORMS[rule.op].frames, (rule.op, leaves)
