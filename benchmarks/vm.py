@@ -106,15 +106,15 @@ def bench_game(name: str, n_states: int, n_cand: int, repeats: int) -> dict:
                 node = dsl.parse(t)
                 cases.append((dsl.compile_expr(node, env, expected=Type.ACTION),
                               compile_bytecode(node, env, expected=Type.ACTION), sim, w, me))
-    sc = vm.Scratch(max(p.stack for _f, p, _s, _w, _m in cases))
-    st, bd, lf, lk = sc.st, sc.bd, sc.lf, sc.lk
+    sc = vm.Scratch(max(p.stack for _f, p, _s, _w, _m in cases), states[0].capacity)
+    st, bd, lf, lk, fe, cs = sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs
     with np.errstate(all="ignore"):
         for fn, prog, sim, w, me in cases:          # equal values first (and numba warmed up)
             want = fn(sim, me, ())
             got = vm.evaluate(prog, w, me)
             if want != got and not all(a != a and b != b for a, b in zip(want, got) if a != b):
                 raise SystemExit(f"{name}: {prog.text}: python {want} native {got}")
-            vm.run_repeat(prog.code, prog.consts, w, me, st, bd, lf, lk, 1)
+            vm.run_repeat(prog.code, prog.consts, w, me, st, bd, lf, lk, fe, cs, 1)
 
         def py():
             for fn, _p, sim, _w, me in cases:
@@ -124,12 +124,12 @@ def bench_game(name: str, n_states: int, n_cand: int, repeats: int) -> dict:
         def call():
             run = vm.run
             for _f, p, _s, w, me in cases:
-                run(p.code, p.consts, w, me, st, bd, lf, lk)
+                run(p.code, p.consts, w, 0, me, st, bd, lf, lk, fe, cs)
 
         def inner():
             rep = vm.run_repeat
             for _f, p, _s, w, me in cases:
-                rep(p.code, p.consts, w, me, st, bd, lf, lk, INNER)
+                rep(p.code, p.consts, w, me, st, bd, lf, lk, fe, cs, INNER)
 
         n = len(cases)
         t_py = _best(py, repeats) / n

@@ -32,9 +32,23 @@ maxDirection runs one direction at a time in the original's order (0, +d,
 in a batch (the batch only paid for pybullet's call overhead), so every
 body takes the one path, with the strict-> tie rule of `_maxdir_loop`.
 
-`UNSUPPORTED` names the constructs not compiled yet (effects and
-randomness: the native frame loop's second step); compiling one raises a
-one-line DslError naming it.
+    <n> FOR_INIT end_pc ; <body> [POP w] ; FOR_NEXT body_pc   ; for: while c > 0, c -= 1
+    <T> FE_INIT lvl end_pc ; <body> [POP w] ; FE_NEXT lvl body_pc
+                            ; foreach: the live objects of T when it starts, in index order
+
+Effects write the native state (`beyond_grid.native.state`): `=` is
+`STORE slot width` (into me's storage), the others one opcode each over
+their arguments, as `dsl.compiler`'s helpers (`_damage`, `_throw`, ...) and
+the engine's runtime methods do; `coin`, `uniform` and `randomDirection`
+draw from the state's generator. `create` makes the object and then runs
+its template's lets as a call: the linked code holds each template's lets
+block (`<init> STORE slot width` per let, then RET), the native state
+says where (`lets`), and CREATE jumps there with `me` the new object
+(binders and loops kept apart), RET pushing the object.
+
+`compile_bytecode` makes one program; `ProgramSet` links many (a game's
+every program, the lets blocks included) into one code array, each from
+its entry.
 """
 from __future__ import annotations
 
@@ -44,7 +58,7 @@ import numpy as np
 
 from dsl.env import Env
 from dsl.errors import DslError
-from dsl.forms import FORMS, HAND, NOT_COMPILED, Const, impure
+from dsl.forms import FORMS, HAND, Const, impure
 from dsl.syntax import Node, to_text
 from dsl.typecheck import analyse
 from dsl.types import Type
@@ -77,6 +91,15 @@ _OPS: tuple[tuple[str, int], ...] = (
     # loops
     ("MD_INIT", 1), ("MD_NEXT", 2),
     ("CP_INIT", 3), ("CP_NEXT", 2),
+    ("FOR_INIT", 1), ("FOR_NEXT", 1),      # end pc / body pc
+    ("FE_INIT", 2), ("FE_NEXT", 2),        # level, end pc / level, body pc
+    # effects and randomness
+    ("STORE", 2),       # slot, width: pop the value into me's storage
+    ("REWARD", 0), ("DESTROY", 0), ("DAMAGE", 0), ("THROW", 0), ("POSITION", 0), ("PUTON", 0),
+    ("DROP", 0), ("CHANGE_TILE", 0), ("PAR", 0),
+    ("COIN", 0), ("UNIFORM", 0), ("RANDDIR", 0),
+    ("CREATE", 0),      # pop a template; push the new object, after its lets ran (a call)
+    ("RET", 0),         # a lets block's end: back to its CREATE
 )
 OPCODES: dict[str, int] = {name: k for k, (name, _) in enumerate(_OPS)}
 OPERANDS: tuple[int, ...] = tuple(n for _, n in _OPS)
@@ -88,12 +111,11 @@ MAX_BINDERS = 32
 
 # dsl.forms' bytecode column, by kind: rows that are plain postfix (arguments
 # in order, then the opcode), rows that push a constant, rows compiled by
-# hand below, rows not compiled yet (with why)
+# hand below
 _POSTFIX = {op: f.bytecode for op, f in FORMS.items()
             if isinstance(f.bytecode, str) and f.bytecode in OPCODES}
 _CONSTS = {op: f.bytecode.value for op, f in FORMS.items() if isinstance(f.bytecode, Const)}
 _SPECIAL = frozenset(op for op, f in FORMS.items() if f.bytecode == HAND)
-UNSUPPORTED: dict[str, str] = {op: str(f.bytecode) for op, f in FORMS.items() if f.bytecode in NOT_COMPILED}
 SUPPORTED: frozenset[str] = frozenset(_POSTFIX) | frozenset(_CONSTS) | _SPECIAL
 
 
@@ -112,12 +134,13 @@ def _pure(node: Node, res, bs: tuple) -> bool:
 
 
 class _Emitter:
-    def __init__(self, res, origin: str):
+    def __init__(self, res, origin: str, into: _Emitter | None = None):
+        """`into`: append to that emitter's code and constants (linking)."""
         self.res = res
         self.origin = origin
-        self.code: list[int] = []
-        self.consts: list[float] = []
-        self._const_at: dict[bytes, int] = {}
+        self.code: list[int] = [] if into is None else into.code
+        self.consts: list[float] = [] if into is None else into.consts
+        self._const_at: dict[bytes, int] = {} if into is None else into._const_at
         self.depth = 0
         self.most = 0
         self.loops = 0
@@ -181,9 +204,6 @@ class _Emitter:
     def rule(self, node: Node, r, t: Type, bs: tuple) -> None:
         op = r.op
         args = node.args
-        if op in UNSUPPORTED:
-            self.fail(node, f"'{r.name}' ({op}) is not supported by the bytecode compiler yet: "
-                            f"{UNSUPPORTED[op]}")
         if op in _CONSTS:
             self.push(_CONSTS[op])
             return
@@ -208,8 +228,40 @@ class _Emitter:
             self.maxdir(node, bs)
         elif op == "CLOSEST":
             self.closest(node, bs)
-        else:       # pragma: no cover - every row is listed above or in UNSUPPORTED
+        elif op == "STORE":
+            slot = self.res.get(args[0], bs)[1]
+            self.expr(args[1], bs)
+            w = self.width(args[1], bs)
+            self.op("STORE", slot, w, pops=w)
+        elif op == "FOR":
+            self.expr(args[0], bs)
+            self.enter_loop(node)
+            init = self.op("FOR_INIT", 0, pops=1)
+            body = len(self.code)
+            self.statement(args[1], bs)
+            self.op("FOR_NEXT", body)
+            self.patch(init, 0, len(self.code))
+            self.loops -= 1
+        elif op == "FOREACH":
+            level = len(bs)
+            self.levels = max(self.levels, level + 1)
+            self.expr(args[0], bs)
+            self.enter_loop(node)
+            init = self.op("FE_INIT", level, 0, pops=1)
+            body = len(self.code)
+            self.statement(args[1], bs + (Type.OBJECT,))
+            self.op("FE_NEXT", level, body)
+            self.patch(init, 1, len(self.code))
+            self.loops -= 1
+        else:       # pragma: no cover - every row is listed in dsl.forms
             self.fail(node, f"'{r.name}' ({op}) cannot be compiled to bytecode")
+
+    def statement(self, node: Node, bs: tuple) -> None:
+        """node for its effects: its value dropped."""
+        self.expr(node, bs)
+        w = self.width(node, bs)
+        if w:
+            self.op("POP", w, pops=w)
 
     def if_(self, node: Node, action: bool, bs: tuple) -> None:
         args = node.args
@@ -243,7 +295,7 @@ class _Emitter:
         self.loops += 1
         self.most_loops = max(self.most_loops, self.loops)
         if self.loops > MAX_LOOPS:
-            self.fail(node, f"more than {MAX_LOOPS} nested maxDirection/closest loops")
+            self.fail(node, f"more than {MAX_LOOPS} nested loops (maxDirection, closest, for, foreach)")
 
     def maxdir(self, node: Node, bs: tuple) -> None:
         level = len(bs)
@@ -277,19 +329,78 @@ class _Emitter:
 def compile_bytecode(node: Node, env: Env, *, expected: Type | None = None,
                      origin: str = "program") -> Program:
     """Type-check `node` in `env` and compile it to a `Program` (DslError,
-    one line, for an ill-typed program or a construct in `UNSUPPORTED`)."""
+    one line, for an ill-typed program)."""
     root_type, res = analyse(node, env, expected, origin=origin)
     em = _Emitter(res, origin)
+    _emit(em, node, env, origin)
+    em.op("HALT")
+    return Program(np.array(em.code, dtype=np.int32), np.array(em.consts, dtype=np.float64),
+                   root_type, WIDTH[root_type], max(em.most, 1), em.levels, to_text(node))
+
+
+def _emit(em: _Emitter, node: Node, env: Env, origin: str) -> None:
     em.levels = len(env.binders)
     try:
         em.expr(node, env.binders)
     except RecursionError:
         raise DslError("program too deep to compile to bytecode", origin=origin) from None
-    em.op("HALT")
     if em.levels > MAX_BINDERS:
         raise DslError(f"more than {MAX_BINDERS} binder levels", origin=origin)
-    return Program(np.array(em.code, dtype=np.int32), np.array(em.consts, dtype=np.float64),
-                   root_type, WIDTH[root_type], max(em.most, 1), em.levels, to_text(node))
+
+
+class ProgramSet:
+    """Many programs linked into one code array (and one constant array),
+    each run from its entry: a game's every program, with each template's
+    lets block, which `create` calls (the native state's `lets` holds the
+    blocks' entries).
+
+        ps = ProgramSet()
+        at = ps.add(node, env, expected=Type.ACTION)       # -> its entry pc
+        sensors = ps.stores([(slot, node), ...], env)      # each value into its slot, then HALT
+        lets = ps.stores([(slot, node), ...], env, ret=True)   # ... then RET (a lets block)
+        code, consts = ps.code, ps.consts                  # after ps.finish()
+    """
+
+    def __init__(self):
+        self._em = _Emitter(None, "")
+        self.stack = 1              # the most stack slots one program uses
+        self.binders = 0            # the most binder levels one program uses
+        self.types: dict[int, Type] = {}
+        self.code = np.zeros(0, dtype=np.int32)
+        self.consts = np.zeros(0)
+
+    def _one(self, node: Node, env: Env, expected, origin: str) -> tuple[_Emitter, Type]:
+        root_type, res = analyse(node, env, expected, origin=origin)
+        em = _Emitter(res, origin, into=self._em)
+        _emit(em, node, env, origin)
+        self.stack = max(self.stack, em.most)
+        self.binders = max(self.binders, em.levels)
+        return em, root_type
+
+    def add(self, node: Node, env: Env, *, expected: Type | None = None, origin: str = "program") -> int:
+        """Link one program (its value left on the stack, then HALT); its entry."""
+        at = len(self._em.code)
+        em, t = self._one(node, env, expected, origin)
+        em.op("HALT")
+        self.types[at] = t
+        return at
+
+    def stores(self, items, env: Env, *, ret: bool = False, origin: str = "program") -> int:
+        """Link a block evaluating each (slot, node) in turn and storing the
+        value in me's storage slot (sensors; a template's lets with `ret`,
+        the block `create` calls); its entry."""
+        at = len(self._em.code)
+        for slot, node, expected in items:
+            em, t = self._one(node, env, expected, origin)
+            em.op("STORE", slot, WIDTH[t], pops=WIDTH[t])
+        self._em.depth = 0
+        self._em.op("RET" if ret else "HALT")
+        return at
+
+    def finish(self) -> ProgramSet:
+        self.code = np.array(self._em.code, dtype=np.int32)
+        self.consts = np.array(self._em.consts, dtype=np.float64)
+        return self
 
 
 def disassemble(prog: Program) -> list[str]:
@@ -309,5 +420,5 @@ def disassemble(prog: Program) -> list[str]:
     return out
 
 
-__all__ = ["MAX_BINDERS", "MAX_LOOPS", "OPCODES", "OPERANDS", "Program", "SUPPORTED",
-           "UNSUPPORTED", "WIDTH", "compile_bytecode", "disassemble"]
+__all__ = ["MAX_BINDERS", "MAX_LOOPS", "OPCODES", "OPERANDS", "Program", "ProgramSet", "SUPPORTED",
+           "WIDTH", "compile_bytecode", "disassemble"]

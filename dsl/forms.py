@@ -10,9 +10,7 @@ The forms:
   whose value needs a temporary).
 * `bytecode`: `dsl.bytecode`, run by `beyond_grid.native.vm`. An opcode (the
   arguments pushed in order, then the opcode), Const(v) (a constant
-  pushed), HAND (the emitter's own code: control and loops), or not
-  compiled yet: EFFECT, LOOP, RANDOM (the native frame loop's next step;
-  compiling one raises a DslError naming it).
+  pushed), or HAND (the emitter's own code: control, loops, `=`).
 * `vector`: the rule has an array form over maxDirection's 32 directions
   (`dsl.compiler`'s vectorised body); a body using any other rule of the
   direction takes the scalar loop.
@@ -32,10 +30,6 @@ from dsl.grammar import CONSTANT
 from dsl.syntax import Node
 
 HAND = "hand"
-EFFECT = "an effect"
-LOOP = "a statement loop (its bodies are effects)"
-RANDOM = "randomness (the native generator's draws are the frame loop's step)"
-NOT_COMPILED = (EFFECT, LOOP, RANDOM)
 
 
 class Const(NamedTuple):
@@ -44,7 +38,7 @@ class Const(NamedTuple):
 
 class Forms(NamedTuple):
     scalar: str                 # a template, or HAND
-    bytecode: str | Const       # an opcode name, Const, HAND, or one of NOT_COMPILED
+    bytecode: str | Const       # an opcode name, Const, or HAND
     vector: bool = False
     frames: bool = False
 
@@ -88,48 +82,49 @@ FORMS: dict[str, Forms] = {
     "LOAD": Forms(HAND, HAND),
     "SEQ": Forms(HAND, HAND),
     "IF": Forms(HAND, HAND),
-    "STORE": Forms(HAND, EFFECT),
-    "FOR": Forms("_for({}, lambda: {})", LOOP),
-    "FOREACH": Forms(HAND, LOOP),
+    "STORE": Forms(HAND, HAND),
+    "FOR": Forms("_for({}, lambda: {})", HAND),
+    "FOREACH": Forms(HAND, HAND),
     "NOT": Forms("(not {})", "NOT", frames=True),
     "AND": Forms("_and({}, {})", "AND", frames=True),
     "OR": Forms("_or({}, {})", "OR", frames=True),
     "EEQ_T": Forms("({} == {})", "EQ", frames=True),
     "EEQ_F": Forms("({} == {})", "EQ", frames=True),
-    "COIN": Forms("rt.coin(me)", RANDOM),
-    "CHANGE_TILE_TO": Forms("rt.change_tile(me, {})", EFFECT),
+    "COIN": Forms("rt.coin(me)", "COIN"),
+    "CHANGE_TILE_TO": Forms("rt.change_tile(me, {})", "CHANGE_TILE"),
     "PLUS_FF": Forms("({} + {})", "ADD", vector=True, frames=True),
     "MINUS_FF": Forms("({} - {})", "SUB", vector=True, frames=True),
     "OPP_F": Forms("(-{})", "NEG", vector=True, frames=True),
     "DOTPRODUCT": Forms(HAND, "DOT", vector=True, frames=True),
-    "UNIFORM": Forms("rt.uniform(me, {}, {})", RANDOM),
+    "UNIFORM": Forms("rt.uniform(me, {}, {})", "UNIFORM"),
     "AMOUNT": Forms("_amount(rt, {})", "AMOUNT"),
     "EQUIPPED": Forms(HAND, "EQUIPPED"),
     "HOLDER": Forms("_holder(rt, {})", "HOLDER"),
     "CLOSEST_T": Forms("_closest_t(rt, {}, {}, {})", "CLOSEST_T"),
     "CLOSEST": Forms(HAND, HAND),
     "BEAMCAST": Forms("_beamcast(rt, me, {})", "BEAMCAST"),
-    "CREATE": Forms("rt.create({})", EFFECT),
+    "CREATE": Forms("rt.create({})", "CREATE"),
     "PLUS_VV": Forms(HAND, "VADD", vector=True, frames=True),
     "MULT_FV": Forms(HAND, "MULFV", vector=True, frames=True),
     "X2_V": Forms(HAND, "X2V", vector=True, frames=True),
-    "RANDOM_DIRECTION": Forms("rt.random_direction(me)", RANDOM),
+    "RANDOM_DIRECTION": Forms("rt.random_direction(me)", "RANDDIR"),
     "GET_TEMPLATE": Forms("rt.template_of({})", "GETTPL"),
     "ALL": Forms("0", Const(0.0)),
     "ALL_VISIBLE": Forms("1", Const(1.0)),
-    "PUTON": Forms("_put_on(rt, {}, {})", EFFECT),
-    "DAMAGE": Forms("_damage(rt, {}, {}, {})", EFFECT),
-    "DESTROY": Forms("_destroy(rt, {})", EFFECT),
-    "DROP": Forms("rt.drop(me)", EFFECT),
-    "THROW": Forms("_throw(rt, {}, {})", EFFECT),
-    "REWARD": Forms("rt.reward({})", EFFECT),
-    "POSITION_FF": Forms("_position(rt, {}, {}, {})", EFFECT),
-    "POSITION_V": Forms("_position_v(rt, {}, {})", EFFECT),
-    "PAR": Forms("rt.rewrite_tiles({}, {})", EFFECT),
+    "PUTON": Forms("_put_on(rt, {}, {})", "PUTON"),
+    "DAMAGE": Forms("_damage(rt, {}, {}, {})", "DAMAGE"),
+    "DESTROY": Forms("_destroy(rt, {})", "DESTROY"),
+    "DROP": Forms("rt.drop(me)", "DROP"),
+    "THROW": Forms("_throw(rt, {}, {})", "THROW"),
+    "REWARD": Forms("rt.reward({})", "REWARD"),
+    "POSITION_FF": Forms("_position(rt, {}, {}, {})", "POSITION"),
+    "POSITION_V": Forms("_position_v(rt, {}, {})", "POSITION"),
+    "PAR": Forms("rt.rewrite_tiles({}, {})", "PAR"),
 }
 
-# the rules that draw from the state's generator
-RANDOM_OPS = frozenset(op for op, f in FORMS.items() if f.bytecode == RANDOM)
+# the rules that draw from the state's generator (tests/test_forms.py: the
+# rows whose scalar form calls it)
+RANDOM_OPS = frozenset({"UNIFORM", "COIN", "RANDOM_DIRECTION"})
 
 
 def impure(node: Node, res, bs: tuple = ()) -> bool:
@@ -150,5 +145,4 @@ def impure(node: Node, res, bs: tuple = ()) -> bool:
     return False
 
 
-__all__ = ["EFFECT", "FORMS", "HAND", "LOOP", "NOT_COMPILED", "RANDOM", "RANDOM_OPS", "Const", "Forms",
-           "impure"]
+__all__ = ["FORMS", "HAND", "RANDOM_OPS", "Const", "Forms", "impure"]

@@ -1,18 +1,18 @@
 """dsl.forms: every grammar rule has a row, and every form a row claims
-compiles an instance of the rule (the scalar form always; bytecode unless
-the row says it is not compiled yet, and then the error names it; the
-vectorised maxDirection body and the frame plan as their columns say)."""
+compiles an instance of the rule (the scalar form and the bytecode always,
+the row's opcode the rule's last instruction; the vectorised maxDirection
+body and the frame plan as their columns say)."""
 from __future__ import annotations
 
 import re
 
 import pytest
 
-from dsl.bytecode import compile_bytecode
+from dsl.bytecode import compile_bytecode, disassemble
 from dsl.compiler import HELPERS, compile_expr
 from dsl.env import Env
 from dsl.errors import DslError
-from dsl.forms import FORMS, HAND, NOT_COMPILED, RANDOM_OPS, Const
+from dsl.forms import FORMS, HAND, RANDOM_OPS, Const
 from dsl.frames import NotPlannable, frame_plan
 from dsl.grammar import RULES
 from dsl.syntax import parse
@@ -66,14 +66,11 @@ def test_each_rule_compiles_in_its_forms(rule):
     node = parse(text)
     fn = compile_expr(node, ENV)                   # the scalar form: every rule
     assert fn.source
-    if f.bytecode in NOT_COMPILED:
-        with pytest.raises(DslError, match=re.escape(str(f.bytecode))):
-            compile_bytecode(node, ENV)
-    else:
-        prog = compile_bytecode(node, ENV)
-        assert len(prog.code) > 0
-        if isinstance(f.bytecode, Const):
-            assert list(prog.consts) == [f.bytecode.value] or f.bytecode.value in list(prog.consts)
+    prog = compile_bytecode(node, ENV)                # and the bytecode: every rule too
+    if isinstance(f.bytecode, Const):
+        assert f.bytecode.value in list(prog.consts)
+    elif f.bytecode != HAND:
+        assert disassemble(prog)[-2].split()[1] == f.bytecode, disassemble(prog)   # the last before HALT
 
 
 VECTOR_ARG = [r for r in RULES if "vector" in [str(a) for a in r.args] and r.ret in (Type.FLOAT, Type.VECTOR)]

@@ -26,9 +26,10 @@ from beyond_grid.engines import load_game
 from beyond_grid.native import vm
 from beyond_grid.native.state import M_SOLID, native_state, template_table
 from beyond_grid.registry import game_names
-from dsl.bytecode import UNSUPPORTED, compile_bytecode, disassemble
+from dsl.bytecode import compile_bytecode, disassemble
 from dsl.errors import DslError
-from dsl.grammar import RULES
+from dsl.forms import impure
+from dsl.typecheck import analyse
 from dsl.types import Type
 from synth.enumerate import Store
 from synth.grammar import search_grammar
@@ -205,13 +206,11 @@ def compare(game, states, progs):
     compiled = []
     skipped = []
     for label, tpl, node, env, expected in progs:
-        try:
-            bc = compile_bytecode(node, env, expected=expected)
-        except DslError as e:
-            if any(f"({op})" in e.message for op in UNSUPPORTED):
-                skipped.append((label, e.one_line()))
-                continue
-            raise
+        _, res = analyse(node, env, expected)
+        if impure(node, res, env.binders):      # effects and draws: tests/test_native_effects.py
+            skipped.append((label, "impure"))
+            continue
+        bc = compile_bytecode(node, env, expected=expected)
         fn = dsl.compile_expr(node, env, expected=expected)
         compiled.append((label, tpl, bc, fn))
     pairs = 0
@@ -283,22 +282,12 @@ def test_native_state_views_the_state_and_types_alike():
 
 # --- the bytecode compiler ---------------------------------------------------------------------------
 
-def test_every_rule_is_supported_or_listed():
-    from dsl.bytecode import SUPPORTED
-    for r in RULES:
-        assert (r.op in SUPPORTED) != (r.op in UNSUPPORTED), r.op
-    assert set(UNSUPPORTED) <= {r.op for r in RULES}
-
-
-def test_unsupported_constructs_raise_one_line_errors():
+def test_a_bytecode_error_is_one_line_naming_its_place():
     env = dsl.Env(names={"t": (0, Type.FLOAT)}, templates=("A",), effects=True, tiles=True)
-    for text, name in (("(reward 1.0)", "reward"), ("(uniform 0 1)", "uniform"),
-                       ("(foreach A (reward 1.0))", "foreach"), ("(= t 2.0)", "="),
-                       ("(go randomDirection)", "randomDirection"), ("coin", "coin")):
-        with pytest.raises(DslError) as e:
-            compile_bytecode(dsl.parse(text), env)
-        line = e.value.one_line()
-        assert "\n" not in line and f"'{name}'" in line and "not supported" in line
+    with pytest.raises(DslError) as e:
+        compile_bytecode(dsl.parse("(seq (reward 1.0)\n  (= t (dir self)))"), env)
+    line = e.value.one_line()
+    assert "\n" not in line and line.startswith("program:2:")
 
 
 def test_if_is_lazy_and_and_evaluates_both_sides():

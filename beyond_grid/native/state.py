@@ -38,7 +38,20 @@ State); the rest is built (storage encoded) or static per level (cached).
                                   above, R_E0:R_E1, R_S0:R_S1, R_L0:R_L1, and the
                                   padded grid's R_P, R_NX, R_NY
 
-The last six are `beyond_grid.native.geometry`'s tables: `grid(w)` is its
+    rng    uint64  (2,)           the generator (`beyond_grid.native.rng`; a copy
+                                  of State.rng's: `store` writes it back)
+    sc     float64 (SC,)          SC_SCORE: the score (State.score)
+    cnt    int64   (CNT,)         C_PEND: how many destroys are queued in pend
+    pend   int64   (P,)           the queued destroys (State.pending), in order
+    contact bool   (CAP, CAP)     State.contact's buffer
+    ft     float64 (T, NCOL)      `frame.frame_table` (what create and position read)
+    lsolid bool    (H, W)         the level's solid tiles (create's random tile)
+    dflt   float64 (T, S, 2)      each template's storage before its lets (encoded)
+    lets   int64   (T,)           each template's lets block in the linked code
+                                  (`dsl.bytecode.ProgramSet.stores`), -1 none,
+                                  LETS_UNKNOWN when no game program set is linked
+
+The geometry fields are `beyond_grid.native.geometry`'s tables: `grid(w)` is its
 (solid, ring, ox, oy) and `rays(w, t)` its per-radius tuple for template t
 (`geometry.radius_tables`), the arguments of geometry.sweep / move / inside.
 Templates of one radius share rows.
@@ -67,6 +80,13 @@ TT = 6
 M_W, M_H, M_GOX, M_GOY, M_BLOCKER, M_SOLID, M_N, M_HALF_W, M_HALF_H, M_WOX, M_WOY = range(11)
 META = 11
 
+# fields of sc and cnt; lets' "not linked"
+SC_SCORE = 0
+SC = 1
+C_PEND = 0
+CNT = 1
+LETS_UNKNOWN = -2
+
 # columns of rgeo
 R_E0, R_E1, R_S0, R_S1, R_L0, R_L1, R_P, R_NX, R_NY = range(9)
 RG = 9
@@ -86,6 +106,15 @@ class NativeState(NamedTuple):
     rstart: np.ndarray
     rlist: np.ndarray
     rgeo: np.ndarray
+    rng: np.ndarray
+    sc: np.ndarray
+    cnt: np.ndarray
+    pend: np.ndarray
+    contact: np.ndarray
+    ft: np.ndarray
+    lsolid: np.ndarray
+    dflt: np.ndarray
+    lets: np.ndarray
 
 
 # --- geometry's arguments from a NativeState (inlined: building a tuple of views costs nothing) ---
@@ -177,15 +206,12 @@ def static_tables(game, world) -> tuple[np.ndarray, ...]:
     return tables
 
 
-def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
-    """The native view of `state` (between frames: its arrays complete) of
-    the Python engine's `game` (beyond_grid.engine.Game); tt: its
-    `template_table`, when the caller keeps one."""
-    spec = game.spec
-    cap = state.capacity
+def storage_types(game) -> tuple[list[dict], int]:
+    """Per template, its storage slots' DSL types; the most slots any has.
+    ValueError for an action-typed slot (the layout holds two columns)."""
     types = []
     nslots = 1
-    for t in spec.templates:
+    for t in game.spec.templates:
         ty: dict[int, object] = {s.slot: s.type for s in t.sensors}
         ty.update({v.slot: v.type for v in t.lets})
         for slot, typ in ty.items():
@@ -193,7 +219,13 @@ def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
                 raise ValueError(f"{t.name}: storage slot {slot} is action-typed (not in the native layout)")
         types.append(ty)
         nslots = max(nslots, max(ty, default=-1) + 1)
-    sto = np.zeros((cap, nslots, 2))
+    return types, nslots
+
+
+def encode_storage(game, state) -> np.ndarray:
+    """State.storage as sto (CAP, S, 2)."""
+    types, nslots = storage_types(game)
+    sto = np.zeros((state.capacity, nslots, 2))
     for o in range(state.n):
         vals = state.storage[o]
         if not state.alive[o] or vals is None:
@@ -201,6 +233,66 @@ def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
         ty = types[int(state.tpl[o])]
         for slot, v in enumerate(vals):
             sto[o, slot] = encode(v, ty.get(slot))
+    return sto
+
+
+def decode_storage(game, state, sto: np.ndarray) -> None:
+    """sto written back into State.storage (the inverse of encode_storage
+    for every live object; a dead slot's storage is None)."""
+    types, _ = storage_types(game)
+    for o in range(state.n):
+        if not state.alive[o]:
+            state.storage[o] = None
+            continue
+        t = int(state.tpl[o])
+        vals: list = []
+        for slot in range(len(game.T[t].defaults)):
+            typ = types[t].get(slot)
+            a, b = float(sto[o, slot, 0]), float(sto[o, slot, 1])
+            name = getattr(typ, "value", str(typ))
+            if typ is None:
+                vals.append(None)
+            elif name == "vector":
+                vals.append((a, b))
+            elif name == "bool":
+                vals.append(a != 0.0)
+            elif name in ("object", "template"):
+                vals.append(int(a))
+            elif name == "tile":
+                vals.append(chr(int(a)) if a else "")
+            else:
+                vals.append(a)
+        state.storage[o] = vals
+
+
+_DFLT: dict = {}
+
+
+def defaults_table(game, nslots: int) -> np.ndarray:
+    """dflt: each template's storage before its lets (TemplateInfo.defaults), encoded."""
+    key = (id(game), nslots)
+    got = _DFLT.get(key)
+    if got is not None and got[0] is game:
+        return got[1]
+    types, _ = storage_types(game)
+    d = np.zeros((len(game.T), nslots, 2))
+    for t in game.T:
+        for slot, v in enumerate(t.defaults):
+            d[t.index, slot] = encode(v, types[t.index].get(slot))
+    _DFLT[key] = (game, d)
+    return d
+
+
+def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | None = None) -> NativeState:
+    """The native view of `state` (between frames: its arrays complete) of
+    the Python engine's `game` (beyond_grid.engine.Game); tt: its
+    `template_table`, when the caller keeps one; lets: the lets blocks'
+    entries of the game's linked programs (`beyond_grid.native.programs`).
+    The generator, the score and the queued destroys are copies (`store`
+    writes them back), the storage encoded (`decode_storage`)."""
+    from beyond_grid.native import frame as NF
+    from beyond_grid.native import rng as R
+    sto = encode_storage(game, state)
     world = state.world
     solid, ring, redge, rstart, rlist, rgeo = static_tables(game, world)
     meta = np.zeros(META)
@@ -216,8 +308,33 @@ def native_state(game, state, tt: np.ndarray | None = None) -> NativeState:
     meta[M_WOX] = solid.shape[1] / 2.0
     meta[M_WOY] = solid.shape[0] / 2.0
     surf = np.ascontiguousarray(state.surface).view(np.uint32)
+    cap = state.capacity
+    pend = np.zeros(8 * cap + 64, dtype=np.int64)
+    queued = list(state.pending)
+    pend[:len(queued)] = queued
+    cnt = np.zeros(CNT, dtype=np.int64)
+    cnt[C_PEND] = len(queued)
+    sc = np.zeros(SC)
+    sc[SC_SCORE] = state.score
+    lsolid = np.array(world.solid if world is not None else np.zeros((1, 1)), dtype=np.bool_, order="C")
+    if lets is None:
+        lets = np.full(len(game.T), LETS_UNKNOWN, dtype=np.int64)
     return NativeState(state._f, state._i, state.alive, sto, template_table(game) if tt is None else tt, meta,
-                       surf, solid, ring, redge, rstart, rlist, rgeo)
+                       surf, solid, ring, redge, rstart, rlist, rgeo, R.from_pcg(state.rng), sc, cnt, pend,
+                       state.contact, NF.frame_table(game), lsolid, defaults_table(game, sto.shape[1]),
+                       np.ascontiguousarray(lets, dtype=np.int64))
+
+
+def store(game, state, w: NativeState) -> None:
+    """What the native kernels changed, written back into `state`: storage,
+    the generator, the score, the queued destroys, n (the arrays F, I,
+    alive, surface and contact are the state's own)."""
+    from beyond_grid.native import rng as R
+    state.n = int(w.meta[M_N])
+    decode_storage(game, state, w.sto)
+    state.rng = R.to_pcg(w.rng)
+    state.score = float(w.sc[SC_SCORE])
+    state.pending[:] = [int(o) for o in w.pend[:int(w.cnt[C_PEND])]]
 
 
 # the kernels read geometry's tables' layout: an edit there compiles them again

@@ -1,12 +1,18 @@
 """A numba interpreter for `dsl.bytecode` programs over a native state.
 
-`run(code, consts, world, me, st, bd, lf, lk)` executes one program (a
-policy, a sensor, a pure script) for object `me`, leaving its value in
-st[:Program.width] (the arrays are a `Scratch`'s; `evaluate(prog, world,
-me)` wraps it and decodes the value). Its results are the Python
-engine's (`dsl.compiler`'s function run by `beyond_grid.engine.Sim`) bit
-for bit: the same formulas in the same order, IEEE float64, no fastmath
-(tests/test_native_vm.py compares them on recorded states of every game).
+`run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs)` executes a program
+from `pc` for object `me` to its HALT, leaving its value in st[:width]
+(the arrays are a `Scratch`'s; `evaluate(prog, w, me)` wraps it for one
+`Program` and decodes the value; `Scratch.run` for a linked set's entry).
+Every construct runs here: policies, sensors, scripts, handlers, lets, with
+their effects written into the native state (storage, fields, the score,
+the queue of destroys, the surface, creates through `native.frame.create`
+and the template's lets block as a call) and their draws from its
+generator. Its results are the Python engine's (`dsl.compiler`'s function
+run by `beyond_grid.engine.Sim`) bit for bit: the same formulas in the
+same order, IEEE float64, no fastmath (tests/test_native_vm.py compares
+values on recorded states of every game, tests/test_native_effects.py the
+whole state after every program of every game).
 
 The native state is `beyond_grid.native.state.NativeState` (its layout is
 documented there, built from a `State` by `native_state`).
@@ -26,9 +32,13 @@ import numpy as np
 from numba import njit
 
 from beyond_grid.native import cache_depends_on
+from beyond_grid.native import frame as NF
 from beyond_grid.native import geometry as G
+from beyond_grid.native import rng as R
 from beyond_grid.native import state as _nstate
+from beyond_grid.native.frame import FHP, FVX, FVY, FVZ, FZ, ISTUN
 from beyond_grid.native.state import (
+    C_PEND,
     FHX,
     FHY,
     FX,
@@ -36,6 +46,7 @@ from beyond_grid.native.state import (
     IEQ,
     IHOLD,
     ITPL,
+    LETS_UNKNOWN,
     M_BLOCKER,
     M_GOX,
     M_GOY,
@@ -45,6 +56,7 @@ from beyond_grid.native.state import (
     M_N,
     M_SOLID,
     M_W,
+    SC_SCORE,
     TBLOCK,
     TBOX,
     THX,
@@ -145,12 +157,36 @@ MD_INIT = OPCODES["MD_INIT"]
 MD_NEXT = OPCODES["MD_NEXT"]
 CP_INIT = OPCODES["CP_INIT"]
 CP_NEXT = OPCODES["CP_NEXT"]
+FOR_INIT = OPCODES["FOR_INIT"]
+FOR_NEXT = OPCODES["FOR_NEXT"]
+FE_INIT = OPCODES["FE_INIT"]
+FE_NEXT = OPCODES["FE_NEXT"]
+STORE = OPCODES["STORE"]
+REWARD = OPCODES["REWARD"]
+DESTROY = OPCODES["DESTROY"]
+DAMAGE = OPCODES["DAMAGE"]
+THROW = OPCODES["THROW"]
+POSITION = OPCODES["POSITION"]
+PUTON = OPCODES["PUTON"]
+DROP = OPCODES["DROP"]
+CHANGE_TILE = OPCODES["CHANGE_TILE"]
+PAR = OPCODES["PAR"]
+COIN = OPCODES["COIN"]
+UNIFORM = OPCODES["UNIFORM"]
+RANDDIR = OPCODES["RANDDIR"]
+CREATE = OPCODES["CREATE"]
+RET = OPCODES["RET"]
 _NOPS = np.array(OPERANDS, dtype=np.int64)
 TILE_E = float(ord("E"))
-MAX_LOOPS = 16
-MAX_BINDERS = 32
+MAX_LOOPS = _bytecode.MAX_LOOPS
+MAX_BINDERS = _bytecode.MAX_BINDERS
 LF = 4 + 2 * NUM_RAYS     # a loop frame: best, argmax x, y, candidate gap, 32 dx, 32 dy
 LK = 5                    # index/candidate, has/origin, visible, pure, best object
+MAX_CALLS = 8             # creates within lets within creates
+CS = 4                    # a call frame: return pc, me, binder base, the created object
+BINDER_BLOCK = 2 * MAX_BINDERS   # binder slots a call's programs get to themselves
+THROW_SPEED = 0.2         # engine.THROW_SPEED
+THROW_STUN = 15           # engine.THROW_STUN
 
 
 # --- small geometry (engine.Sim / beyond_grid.movement, the same operations) ---------------------
@@ -448,17 +484,22 @@ def _next_candidate(w, origin, start, bd, visible, pure):
 # --- the interpreter ---------------------------------------------------------------------------
 
 @kernel
-def run(code, consts, w, me, st, bd, lf, lk):
-    """Execute `code` for object `me`: the value is left in st[:Program.width].
-    Scratch, the caller's (the interpreter allocates nothing, so it runs
-    without numba's reference counting, which costs more than a ray):
-    st the stack (>= Program.stack + 4), bd the binders (2 slots a level,
-    the root binders filled in), lf float64 (MAX_LOOPS, LF) and lk int64
-    (MAX_LOOPS, LK) the loop frames."""
+def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
+    """Execute `code` from `pc` for object `me` to its HALT: the value is
+    left in st[:width]; returns the stack depth. Scratch, the caller's (the
+    interpreter allocates nothing, so it runs without numba's reference
+    counting, which costs more than a ray): st the stack, bd the binders (2
+    slots a level, the root binders filled in; each call of a lets block
+    gets the next BINDER_BLOCK), lf float64 (MAX_LOOPS, LF) and lk int64
+    (MAX_LOOPS, LK) the loop frames, fe int64 (MAX_LOOPS, capacity) the
+    objects a foreach visits, cs int64 (MAX_CALLS, CS) the calls. Effects
+    write w (its arrays; the score, the queue of destroys and n in w.sc,
+    w.pend, w.meta)."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
     ld = -1
     sp = 0
-    pc = 0
+    bb = 0
+    ncall = 0
     while True:
         op = code[pc]
         if op == HALT:
@@ -477,7 +518,7 @@ def run(code, consts, w, me, st, bd, lf, lk):
         elif op == BIND:
             lvl = code[pc + 1]
             for k in range(code[pc + 2]):
-                st[sp] = bd[2 * lvl + k]
+                st[sp] = bd[bb + 2 * lvl + k]
                 sp += 1
         elif op == POP:
             sp -= code[pc + 1]
@@ -705,6 +746,8 @@ def run(code, consts, w, me, st, bd, lf, lk):
             st[sp - 1] = v
         # ---- loops
         elif op == MD_INIT:
+            if ld + 1 == MAX_LOOPS:
+                raise ValueError("loops nested too deep (lets within creates)")
             ld += 1
             hx = F[FHX, me]
             hy = F[FHY, me]
@@ -715,8 +758,8 @@ def run(code, consts, w, me, st, bd, lf, lk):
             lf[ld, 0] = MAX_DIRECTION_START
             lk[ld, 1] = 0
             lvl = code[pc + 1]
-            bd[2 * lvl] = lf[ld, 4]
-            bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS]
+            bd[bb + 2 * lvl] = lf[ld, 4]
+            bd[bb + 2 * lvl + 1] = lf[ld, 4 + NUM_RAYS]
         elif op == MD_NEXT:
             sp -= 1
             f = st[sp]
@@ -730,8 +773,8 @@ def run(code, consts, w, me, st, bd, lf, lk):
             if i < NUM_RAYS:
                 lk[ld, 0] = i
                 lvl = code[pc + 1]
-                bd[2 * lvl] = lf[ld, 4 + i]
-                bd[2 * lvl + 1] = lf[ld, 4 + NUM_RAYS + i]
+                bd[bb + 2 * lvl] = lf[ld, 4 + i]
+                bd[bb + 2 * lvl + 1] = lf[ld, 4 + NUM_RAYS + i]
                 pc = code[pc + 2]
                 continue
             if lk[ld, 1] != 0:
@@ -758,6 +801,8 @@ def run(code, consts, w, me, st, bd, lf, lk):
                 sp += 1
                 pc = code[pc + 3]
                 continue
+            if ld + 1 == MAX_LOOPS:
+                raise ValueError("loops nested too deep (lets within creates)")
             ld += 1
             lk[ld, 1] = origin
             lk[ld, 2] = 1 if visible else 0
@@ -766,7 +811,7 @@ def run(code, consts, w, me, st, bd, lf, lk):
             lf[ld, 0] = CLOSEST_START
             lk[ld, 0] = o
             lf[ld, 3] = dd
-            bd[2 * code[pc + 1]] = o
+            bd[bb + 2 * code[pc + 1]] = o
         elif op == CP_NEXT:
             sp -= 1
             ok = st[sp] != 0.0
@@ -785,23 +830,224 @@ def run(code, consts, w, me, st, bd, lf, lk):
             if o >= 0:
                 lk[ld, 0] = o
                 lf[ld, 3] = dd
-                bd[2 * code[pc + 1]] = o
+                bd[bb + 2 * code[pc + 1]] = o
                 pc = code[pc + 2]
                 continue
             st[sp] = float(lk[ld, 4])
             sp += 1
             ld -= 1
+        # ---- statement loops
+        elif op == FOR_INIT:
+            sp -= 1
+            c = st[sp]
+            if not c > 0.0:
+                pc = code[pc + 1]
+                continue
+            if ld + 1 == MAX_LOOPS:
+                raise ValueError("loops nested too deep (lets within creates)")
+            ld += 1
+            lf[ld, 0] = c
+        elif op == FOR_NEXT:
+            c = lf[ld, 0] - 1.0
+            if c > 0.0:
+                lf[ld, 0] = c
+                pc = code[pc + 1]
+                continue
+            ld -= 1
+        elif op == FE_INIT:
+            sp -= 1
+            t = int(st[sp])
+            c = 0
+            if ld + 1 == MAX_LOOPS:
+                raise ValueError("loops nested too deep (lets within creates)")
+            if 0 <= t < tt.shape[0]:
+                for o in range(int(meta[M_N])):
+                    if w.alive[o] and I[ITPL, o] == t:
+                        fe[ld + 1, c] = o
+                        c += 1
+            if c == 0:
+                pc = code[pc + 2]
+                continue
+            ld += 1
+            lk[ld, 0] = 0
+            lk[ld, 1] = c
+            bd[bb + 2 * code[pc + 1]] = fe[ld, 0]
+        elif op == FE_NEXT:
+            i = lk[ld, 0] + 1
+            if i < lk[ld, 1]:
+                lk[ld, 0] = i
+                bd[bb + 2 * code[pc + 1]] = fe[ld, i]
+                pc = code[pc + 2]
+                continue
+            ld -= 1
+        # ---- effects
+        elif op == STORE:
+            slot = code[pc + 1]
+            width = code[pc + 2]
+            sp -= width
+            for k in range(width):
+                w.sto[me, slot, k] = st[sp + k]
+        elif op == REWARD:
+            sp -= 1
+            w.sc[SC_SCORE] += st[sp]
+        elif op == DESTROY:
+            sp -= 1
+            o = int(st[sp])
+            if o >= 0:
+                _queue(w, o)
+        elif op == DAMAGE:
+            sp -= 3
+            o = int(st[sp])
+            if o >= 0:
+                h = F[FHP, o] - st[sp + 1]
+                F[FHP, o] = h
+                if h <= 0.0:
+                    _queue(w, o)
+        elif op == THROW:
+            sp -= 3
+            o = int(st[sp])
+            if o >= 0:
+                item = I[IEQ, o]
+                ux = st[sp + 1]
+                uy = st[sp + 2]
+                if item >= 0:
+                    d = math.sqrt(ux * ux + uy * uy)
+                    if d != 0.0:
+                        F[FVX, item] = THROW_SPEED * ux / d
+                        F[FVY, item] = THROW_SPEED * uy / d
+                        F[FVZ, item] = 0.0
+                        I[IEQ, o] = -1
+                        I[IHOLD, item] = -1
+                        I[ISTUN, o] = THROW_STUN
+        elif op == POSITION:
+            sp -= 3
+            o = int(st[sp])
+            if o >= 0:
+                F[FX, o] = st[sp + 1]
+                F[FY, o] = st[sp + 2]
+                F[FZ, o] = w.ft[I[ITPL, o], NF.TZC]
+                F[FVX, o] = 0.0
+                F[FVY, o] = 0.0
+                F[FVZ, o] = 0.0
+        elif op == PUTON:
+            sp -= 2
+            item = int(st[sp])
+            holder = int(st[sp + 1])
+            if item >= 0 and holder >= 0 and item != holder and I[IEQ, holder] < 0:
+                for k in range(int(meta[M_N])):
+                    if w.alive[k] and I[IEQ, k] == item:
+                        I[IEQ, k] = -1
+                I[IEQ, holder] = item
+                I[IHOLD, item] = holder
+        elif op == DROP:
+            if me >= 0:
+                item = I[IEQ, me]
+                if item >= 0:
+                    I[IEQ, me] = -1
+                    I[IHOLD, item] = -1
+        elif op == CHANGE_TILE:
+            code_point = st[sp - 1]
+            st[sp - 1] = 1.0 if _change_tile(w, me, code_point) else 0.0
+        elif op == PAR:
+            sp -= 2
+            old = np.uint32(st[sp])
+            new = np.uint32(st[sp + 1])
+            surf = w.surf
+            for i in range(surf.shape[0]):
+                for j in range(surf.shape[1]):
+                    if surf[i, j] == old:
+                        surf[i, j] = new
+        # ---- randomness
+        elif op == COIN:
+            st[sp] = 1.0 if R.next_bool(w.rng) else 0.0
+            sp += 1
+        elif op == UNIFORM:
+            sp -= 1
+            st[sp - 1] = R.uniform(w.rng, st[sp - 1], st[sp])
+        elif op == RANDDIR:
+            x, y = R.direction(w.rng)
+            st[sp] = x
+            st[sp + 1] = y
+            sp += 2
+        # ---- create, and its lets as a call
+        elif op == CREATE:
+            t = int(st[sp - 1])
+            o, n = NF.create(F, I, w.alive, w.contact, int(meta[M_N]), w.ft, w.lsolid, w.rng, t)
+            meta[M_N] = n
+            st[sp - 1] = float(o)
+            if o >= 0:
+                for sl in range(w.sto.shape[1]):
+                    w.sto[o, sl, 0] = w.dflt[t, sl, 0]
+                    w.sto[o, sl, 1] = w.dflt[t, sl, 1]
+                entry = w.lets[t]
+                if entry >= 0:
+                    if ncall == MAX_CALLS:
+                        raise ValueError("creates nested too deep in lets")
+                    cs[ncall, 0] = pc + 1
+                    cs[ncall, 1] = me
+                    cs[ncall, 2] = bb
+                    cs[ncall, 3] = o
+                    ncall += 1
+                    sp -= 1
+                    me = o
+                    bb += BINDER_BLOCK
+                    pc = entry
+                    continue
+                if entry == LETS_UNKNOWN:
+                    raise ValueError("create: the native state has no lets blocks (link the game's programs)")
+        elif op == RET:
+            ncall -= 1
+            pc = cs[ncall, 0]
+            me = cs[ncall, 1]
+            bb = cs[ncall, 2]
+            st[sp] = float(cs[ncall, 3])
+            sp += 1
+            continue
         else:
             raise ValueError("bad opcode")
         pc += 1 + _NOPS[op]
 
 
+@inline_kernel
+def _queue(w, o):
+    """A destroy queued (Sim.destroy, State.pending)."""
+    k = w.cnt[C_PEND]
+    if k == w.pend.shape[0]:
+        raise ValueError("too many destroys queued in one frame")
+    w.pend[k] = o
+    w.cnt[C_PEND] = k + 1
+
+
+@inline_kernel
+def _change_tile(w, me, code_point):
+    """Sim.change_tile: the surface tile under me becomes code_point; whether it changed."""
+    o = me
+    if o < 0:                          # the reference indexes its lists with -1: the last slot
+        o = int(w.meta[M_N]) - 1
+        if o < 0:
+            return False
+    x = w.F[FX, o] + w.meta[M_GOX]
+    y = w.F[FY, o] + w.meta[M_GOY]
+    if not (abs(x) < math.inf and abs(y) < math.inf):
+        return False
+    j = tile_index(x)
+    i = tile_index(y)
+    surf = w.surf
+    if i < 0 or j < 0 or i >= surf.shape[0] or j >= surf.shape[1]:
+        return False
+    c = np.uint32(code_point)
+    if surf[i, j] == c:
+        return False
+    surf[i, j] = c
+    return True
+
+
 @kernel
-def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
-    """`run` reps times (benchmarks: the interpreter without Python's call)."""
+def run_repeat(code, consts, w, me, st, bd, lf, lk, fe, cs, reps):
+    """`run` reps times from pc 0 (benchmarks: the interpreter without Python's call)."""
     acc = 0.0
     for _ in range(reps):
-        run(code, consts, w, me, st, bd, lf, lk)
+        run(code, consts, w, 0, me, st, bd, lf, lk, fe, cs)
         acc += st[0]
     return acc
 
@@ -809,13 +1055,22 @@ def run_repeat(code, consts, w, me, st, bd, lf, lk, reps):
 # --- calling from Python ----------------------------------------------------------------------------
 
 class Scratch:
-    """The interpreter's working arrays, reused from call to call."""
+    """The interpreter's working arrays, reused from call to call: a stack
+    for `stack` slots per program (each nested create's lets get as many),
+    binders, loop frames, foreach lists for `capacity` objects, calls."""
 
-    def __init__(self, stack: int = 256):
-        self.st = np.zeros(stack + 4)
-        self.bd = np.zeros(2 * MAX_BINDERS)
+    def __init__(self, stack: int = 256, capacity: int = 64):
+        self.stack = stack
+        self.capacity = capacity
+        self.st = np.zeros((stack + 4) * (MAX_CALLS + 1))
+        self.bd = np.zeros(BINDER_BLOCK * (MAX_CALLS + 1))
         self.lf = np.zeros((MAX_LOOPS, LF))
         self.lk = np.zeros((MAX_LOOPS, LK), dtype=np.int64)
+        self.fe = np.zeros((MAX_LOOPS, capacity), dtype=np.int64)
+        self.cs = np.zeros((MAX_CALLS, CS), dtype=np.int64)
+
+    def fits(self, stack: int, capacity: int) -> bool:
+        return stack <= self.stack and capacity <= self.capacity
 
     def binders(self, binders=()) -> np.ndarray:
         bd = self.bd
@@ -826,17 +1081,27 @@ class Scratch:
                 bd[2 * k] = float(b)
         return bd
 
+    def run(self, code, consts, w: NativeState, pc: int, me: int, binders=()) -> int:
+        """`run` on these arrays; the stack depth it leaves (the value in st[:depth])."""
+        return run(code, consts, w, pc, me, self.st, self.binders(binders), self.lf, self.lk, self.fe, self.cs)
+
 
 _SCRATCH = [Scratch()]
+
+
+def scratch_for(stack: int, capacity: int) -> Scratch:
+    """The shared Scratch, grown when a program or a state needs more."""
+    sc = _SCRATCH[0]
+    if not sc.fits(stack, capacity):
+        sc = _SCRATCH[0] = Scratch(max(stack, sc.stack), max(capacity, sc.capacity))
+    return sc
 
 
 def evaluate(prog, w: NativeState, me: int, binders=(), scratch: Scratch | None = None) -> tuple:
     """The program's value for `me`, as dsl.compiler's function gives it
     (bools, floats, vectors, objects, actions (bnf, use, vx, vy))."""
-    sc = scratch or _SCRATCH[0]
-    if len(sc.st) < prog.stack + 4:
-        sc = _SCRATCH[0] = Scratch(prog.stack)
-    run(prog.code, prog.consts, w, me, sc.st, sc.binders(binders), sc.lf, sc.lk)
+    sc = scratch or scratch_for(prog.stack, w.alive.shape[0])
+    sc.run(prog.code, prog.consts, w, 0, me, binders)
     return decode(prog.type, sc.st)
 
 
