@@ -21,7 +21,7 @@ from beyond_grid.protocol import GameEngine
 from beyond_grid.registry import load_game_spec
 from beyond_grid.spec import GameSpec, SpecError, parse_spec
 
-ENGINES: tuple[str, ...] = ("pybullet",)
+ENGINES: tuple[str, ...] = ("pybullet", "native")
 DEFAULT_ENGINE = "pybullet"
 
 
@@ -38,6 +38,9 @@ def check_engine(engine: str) -> str:
 
 def _build(spec: GameSpec, engine: str) -> GameEngine:
     check_engine(engine)
+    if engine == "native":
+        from beyond_grid.native.game import NativeGame
+        return NativeGame(spec)
     from beyond_grid.engine import Game
     return Game(spec)
 

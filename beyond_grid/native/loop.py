@@ -1,0 +1,255 @@
+"""The native frame loop: `Sim.step` and `Sim.play` in numba, joining the
+interpreter (`vm.run`, every DSL program) and the engine kernels
+(`native.frame`), in the reference's order, operation for operation.
+
+A frame (`step`): the queue of destroys cleared; the game's onFrame; each
+live object in index order (one created during the frame at a higher index
+included): its template's onFrame, the stun countdown (a stunned object's
+turn ends there), its sensors block, its program (the player's policy, or
+its template's script) and the action's turn and step (`frame.act`), then
+its onUse if the action uses; the flight pass (games with physics); the
+contacts (where a live object's template has onCollision) and, per pair
+that started touching, a's handler with #0 = b, then b's with #0 = a; held
+items following; the queued destroys. `play` steps to a frame limit, ends
+when no player object is left after a destroy, and jumps to the limit once
+a frame left the state exactly as it found it and drew nothing (the
+reference's settled jump: every later frame would be that frame again).
+
+Everything lives in the arrays of a `native.state.NativeState` and a
+`Loop` (the programs, the statics, the scratch); nothing is allocated per
+frame but the contact pairs.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from beyond_grid.native import cache_depends_on
+from beyond_grid.native import frame as NF
+from beyond_grid.native import programs as _programs
+from beyond_grid.native import state as _nstate
+from beyond_grid.native import vm as _vm
+from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_USE
+from beyond_grid.native.state import C_PEND, M_HALF_H, M_HALF_W, M_N, M_SOLID, M_WOX, M_WOY, SC_SCORE
+
+ITPL, ISTUN = NF.ITPL, NF.ISTUN
+TCOLL = NF.TCOLL
+
+
+class Loop(NamedTuple):
+    """What a native episode's frames read besides its state: the game's
+    linked programs, the player's policy, the per-game flags, the scratch."""
+    code: np.ndarray          # the game's programs (native.programs.GamePrograms)
+    consts: np.ndarray
+    entry: np.ndarray         # int64 (T, NP)
+    game_frame: int
+    pcode: np.ndarray         # the player's policy (a dsl.bytecode Program), or one HALT
+    pconsts: np.ndarray
+    has_policy: bool
+    player: int               # the player's template (-1: none)
+    physics: bool             # the game throws or drops (Game.uses_physics)
+    oslots: np.ndarray        # bool (T, S): object-valued storage slots (destroys clear them)
+    st: np.ndarray            # the interpreter's scratch (vm.Scratch's arrays)
+    bd: np.ndarray
+    lf: np.ndarray
+    lk: np.ndarray
+    fe: np.ndarray
+    cs: np.ndarray
+
+
+@njit(cache=True, nogil=True)
+def _run(L, w, pc, me):
+    return _vm.run(L.code, L.consts, w, pc, me, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
+
+
+@njit(cache=True, nogil=True)
+def step(L, w):
+    """One frame of `w` (its counter is the caller's); whether a destroy ran."""
+    F, I, alive, meta = w.F, w.I, w.alive, w.meta
+    ft = w.ft
+    grid = (w.solid, w.ring, meta[M_WOX], meta[M_WOY])
+    any_solid = meta[M_SOLID] != 0.0
+    half_w = meta[M_HALF_W]
+    half_h = meta[M_HALF_H]
+    w.cnt[C_PEND] = 0
+    if L.game_frame >= 0:
+        _run(L, w, L.game_frame, -1)
+    i = 0
+    while i < int(meta[M_N]):
+        if alive[i]:
+            t = I[ITPL, i]
+            e = L.entry[t, P_FRAME]
+            if e >= 0:
+                _run(L, w, e, i)
+            k = I[ISTUN, i]
+            if k > 0:
+                I[ISTUN, i] = k - 1
+            else:
+                e = L.entry[t, P_SENSORS]
+                if e >= 0:
+                    _run(L, w, e, i)
+                acted = True
+                if t == L.player and L.has_policy:
+                    _vm.run(L.pcode, L.pconsts, w, 0, i, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
+                elif L.entry[t, P_SCRIPT] >= 0:
+                    _run(L, w, L.entry[t, P_SCRIPT], i)
+                else:
+                    acted = False
+                if acted:
+                    bnf = int(L.st[0])
+                    use = L.st[1] != 0.0
+                    NF.act(F, I, alive, int(meta[M_N]), ft, grid, any_solid, half_w, half_h, i, bnf,
+                           L.st[2], L.st[3])
+                    if use and L.entry[t, P_USE] >= 0:
+                        _run(L, w, L.entry[t, P_USE], i)
+        i += 1
+    n = int(meta[M_N])
+    if L.physics:
+        NF.physics(F, I, alive, n, ft, half_w, half_h)
+    colliders = False
+    for o in range(n):
+        if alive[o] and ft[I[ITPL, o], TCOLL] != 0.0:
+            colliders = True
+            break
+    if colliders:
+        pairs = NF.contacts(F, I, alive, w.contact, n, ft)
+        for q in range(pairs.shape[0]):
+            a = pairs[q, 0]
+            b = pairs[q, 1]
+            e = L.entry[I[ITPL, a], P_COLLISION]
+            if e >= 0:
+                L.bd[0] = b
+                _run(L, w, e, a)
+            e = L.entry[I[ITPL, b], P_COLLISION]
+            if e >= 0:
+                L.bd[0] = a
+                _run(L, w, e, b)
+    n = int(meta[M_N])
+    NF.follow(F, I, alive, n, ft)
+    k = w.cnt[C_PEND]
+    if k > 0:
+        n = NF.destroys(I, alive, w.contact, n, w.pend[:k], w.sto, L.oslots)
+        meta[M_N] = n
+        w.cnt[C_PEND] = 0
+        return True
+    return False
+
+
+class Still(NamedTuple):
+    """The state after the frame before, for the settled jump: the cheap
+    part every frame, the rest once the cheap part stood still."""
+    F: np.ndarray
+    I: np.ndarray
+    alive: np.ndarray
+    sto: np.ndarray
+    contact: np.ndarray
+    surf: np.ndarray
+    sc: np.ndarray            # [score, n, full part taken (0/1), cheap part taken (0/1)]
+
+
+def still_for(w) -> Still:
+    return Still(np.empty_like(w.F), np.empty_like(w.I), np.empty_like(w.alive), np.empty_like(w.sto),
+                 np.empty_like(w.contact), np.empty_like(w.surf), np.zeros(4))
+
+
+@njit(cache=True, nogil=True)
+def _same_cheap(w, s):
+    n = int(w.meta[M_N])
+    if s.sc[3] == 0.0 or n != int(s.sc[1]):
+        return False
+    if w.sc.view(np.int64)[SC_SCORE] != s.sc.view(np.int64)[0]:
+        return False
+    Fv = w.F.view(np.int64)
+    Sv = s.F.view(np.int64)
+    for r in range(w.F.shape[0]):
+        for o in range(n):
+            if Fv[r, o] != Sv[r, o]:
+                return False
+    for r in range(w.I.shape[0]):
+        for o in range(n):
+            if w.I[r, o] != s.I[r, o]:
+                return False
+    for o in range(n):  # noqa: SIM110 (numba compiles no generator)
+        if w.alive[o] != s.alive[o]:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _same_rest(w, s):
+    n = int(w.meta[M_N])
+    a = w.sto.view(np.int64)
+    b = s.sto.view(np.int64)
+    for o in range(n):
+        for k in range(w.sto.shape[1]):
+            if a[o, k, 0] != b[o, k, 0] or a[o, k, 1] != b[o, k, 1]:
+                return False
+    for i in range(n):
+        for j in range(n):
+            if w.contact[i, j] != s.contact[i, j]:
+                return False
+    for i in range(w.surf.shape[0]):
+        for j in range(w.surf.shape[1]):
+            if w.surf[i, j] != s.surf[i, j]:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _take_cheap(w, s):
+    n = int(w.meta[M_N])
+    s.F[:, :n] = w.F[:, :n]
+    s.I[:, :n] = w.I[:, :n]
+    s.alive[:n] = w.alive[:n]
+    s.sc[0] = w.sc[SC_SCORE]
+    s.sc[1] = n
+    s.sc[3] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _take_rest(w, s):
+    s.sto[:, :, :] = w.sto
+    s.contact[:, :] = w.contact
+    s.surf[:, :] = w.surf
+    s.sc[2] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def settled(w, s, drew):
+    """Whether the frame just played left the state as the one before left
+    it and drew nothing (then every later frame is that frame again)."""
+    if drew:
+        s.sc[2] = 0.0
+        _take_cheap(w, s)
+        return False
+    if not _same_cheap(w, s):
+        s.sc[2] = 0.0
+        _take_cheap(w, s)
+        return False
+    if s.sc[2] != 0.0 and _same_rest(w, s):
+        return True
+    _take_rest(w, s)
+    return False
+
+
+@njit(cache=True, nogil=True)
+def play(L, w, s, frame, limit, jump):
+    """Frames from `frame` to `limit`: (frame reached, no player left,
+    frames jumped)."""
+    s.sc[2] = 0.0
+    s.sc[3] = 0.0
+    while frame < limit:
+        g0 = w.rng[0]
+        g1 = w.rng[1]
+        frame += 1
+        if step(L, w) and NF.player_count(w.I, w.alive, int(w.meta[M_N]), L.player) == 0:
+            return frame, True, 0
+        if jump and frame < limit and settled(w, s, w.rng[0] != g0 or w.rng[1] != g1):
+            return limit, False, limit - frame
+    return frame, False, 0
+
+
+# the loop inlines the VM, the frame kernels and the state's layout: an edit to any compiles it again
+cache_depends_on(globals(), NF, _vm, _nstate, _programs)
