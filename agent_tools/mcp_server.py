@@ -162,15 +162,16 @@ def build_session_server(session):
     return server
 
 
-def serve(session_dir: str | None = None) -> int:
+def serve(session_dir: str | None = None, tool: Tool | None = None) -> int:
     """Serve MCP on the process's stdin/stdout until stdin ends (with
-    `session_dir`, that session's tools). File descriptor 1 is pointed at
+    `session_dir`, that session's tools; else `tool`'s, default a new
+    Tool's). File descriptor 1 is pointed at
     stderr while serving, so that only protocol messages reach the real
     stdout."""
     import anyio
     from mcp.server.stdio import stdio_server
     if session_dir is None:
-        server = build_server()
+        server = build_server(tool)
     else:
         from agent_tools.session import Session
         session = Session.open(session_dir)

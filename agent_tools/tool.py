@@ -69,7 +69,11 @@ class Params:
 class Tool:
     """The methods, on a cache of built games."""
 
-    def __init__(self):
+    def __init__(self, engine: str | None = None):
+        """`engine`: the engine every game is built by (beyond_grid.engines;
+        default the seam's, native)."""
+        from beyond_grid.engines import DEFAULT_ENGINE, check_engine
+        self.engine = check_engine(engine or DEFAULT_ENGINE)
         self._games: dict = {}
 
     # --- helpers ------------------------------------------------------------------------
@@ -78,7 +82,7 @@ class Tool:
         g = self._games.get(key)
         if g is None:
             from beyond_grid.engines import load_game
-            g = load_game(name)
+            g = load_game(name, engine=self.engine)
             if len(self._games) >= GAME_CACHE:
                 self._games.pop(next(iter(self._games)))
             self._games[key] = g
@@ -149,7 +153,7 @@ class Tool:
 
     def m_sketch(self, params):
         p = Params("sketch", params, ("game", "sketch", "max_size", "antipatterns", "seeds", "minutes"))
-        from beyond_grid.engines import game_from_source
+        from beyond_grid.engines import engine_factory
         from synth.search import SearchConfig, check_seed_count
         from synth.sketch import sketch_search
         game = self.game(p.get("game", str))
@@ -168,7 +172,7 @@ class Tool:
         except ValueError as exc:
             raise _params_error(f"sketch: {exc}".replace("--max-size", "max_size")
                                 .replace("--minutes", "minutes").replace("--seeds", "'seeds'")) from None
-        res = sketch_search(game.spec, text, cfg, tuple(anti), None, game_from_source).run()
+        res = sketch_search(game.spec, text, cfg, tuple(anti), None, engine_factory(self.engine)).run()
         return {"sketch": res.sketch, "hole": res.hole, "binder": res.binder, "max_size": res.max_size,
                 "best": [{"size": r["size"], "fragment": r["fragment"], "fragment_size": r["fragment_size"],
                           "policy": r["policy"], "policy_size": r["policy_size"], "score": r["score"],

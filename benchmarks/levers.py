@@ -72,7 +72,7 @@ def timed_factory(clock: Clock):
     """The engine's game factory, its programs under the clock and its
     episodes watched for a settled world."""
     def make(source, file):
-        game = game_from_source(source, file)
+        game = game_from_source(source, file, engine="pybullet")   # the reference engine's levers
         player = game.player_index
         for t in game.T:
             part = "policy" if t.index == player else "npc"

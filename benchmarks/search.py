@@ -46,13 +46,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from beyond_grid.engines import game_from_source  # noqa: E402
+from beyond_grid.engines import engine_factory  # noqa: E402
 from beyond_grid.registry import game_names, load_game_spec  # noqa: E402
 from synth.search import SearchConfig, search  # noqa: E402
 
 PAPER_TESTS_PER_CORE_S = 1.99e6 / (20 * 60 * 12)
 PAPER_ROLLOUTS_PER_TEST = 1.07
 MEMO_MB = 2048.0
+REFERENCE = engine_factory("pybullet")      # the memo is the reference engine's
 
 
 def run_config(known: dict | None, **kw) -> SearchConfig:
@@ -62,21 +63,22 @@ def run_config(known: dict | None, **kw) -> SearchConfig:
                         baseline_scores=known, **kw)
 
 
-def baseline_scores(spec, workers: int) -> tuple[dict | None, float]:
+def baseline_scores(spec, workers: int, factory=REFERENCE) -> tuple[dict | None, float]:
     """The game's own policy on every seed, scored once for all of a game's
     runs (its scores are deterministic: each run takes them as given, so no
     budget goes to scoring it again); (scores or None, seconds)."""
     t0 = time.perf_counter()
     res = search(spec, SearchConfig(max_candidates=0, workers=workers, heldout=False, memo_mb=0.0,
-                                    snapshot_every=1e9), game_factory=game_from_source)
+                                    snapshot_every=1e9), game_factory=factory)
     got = None if res.baseline is None else {int(k): v for k, v in res.baseline.scores.items()}
     return got, time.perf_counter() - t0
 
 
-def budget_run(spec, seconds: float, workers: int, memo_mb: float, known: dict | None) -> dict:
+def budget_run(spec, seconds: float, workers: int, memo_mb: float, known: dict | None,
+               factory=REFERENCE) -> dict:
     t0 = time.perf_counter()
     res = search(spec, run_config(known, minutes=seconds / 60.0, workers=workers, memo_mb=memo_mb),
-                 game_factory=game_from_source)
+                 game_factory=factory)
     wall = time.perf_counter() - t0
     c = res.counters
     tested = max(1, c["tested"])
@@ -108,7 +110,7 @@ def same_work(spec, candidates: int, workers: int, known: dict | None) -> dict:
     for memo_mb in (MEMO_MB, 0.0):
         t0 = time.perf_counter()
         res = search(spec, run_config(known, max_candidates=candidates, workers=workers, memo_mb=memo_mb),
-                     game_factory=game_from_source)
+                     game_factory=REFERENCE)
         out[memo_mb] = (time.perf_counter() - t0, res)
     (tm, rm), (tp, rp) = out[MEMO_MB], out[0.0]
     same = (rm.best is None and rp.best is None) or (
@@ -130,7 +132,7 @@ def speedup(spec, candidates: int, known: dict | None) -> dict:
     out = {}
     for w in (1, 2):
         res = search(spec, run_config(known, max_candidates=candidates, workers=w),
-                     game_factory=game_from_source)
+                     game_factory=REFERENCE)
         out[w] = res.counters
     c1, c2 = out[1], out[2]
     d1 = c1["cpu_s"] + c1["wait_s"]

@@ -6,10 +6,13 @@
     game_from_source(spec_source, spec_file)     # the search workers' factory
     engine_factory(engine)                       # that factory bound to an engine (picklable, for Ray)
 
-`ENGINES` names the engines there are. `pybullet` is the readable reference:
-Python over numpy, static geometry and rays in pybullet's `rayTestBatch`
-(`beyond_grid.engine.Game`). Callers name an engine, never a class, so a
-second engine comes in behind this one seam.
+`ENGINES` names the engines there are. `native`, the default, plays its
+frames in numba (`beyond_grid.native.game.NativeGame`: every DSL program as
+bytecode, the frame loop compiled; compiled once per machine). `pybullet`
+is the readable reference: Python over numpy, static geometry and rays in
+pybullet's `rayTestBatch` (`beyond_grid.engine.Game`). Both give the same
+scores, frame counts and states, bit for bit (tests/test_native_engine.py).
+Callers name an engine, never a class.
 """
 from __future__ import annotations
 
@@ -21,8 +24,8 @@ from beyond_grid.protocol import GameEngine
 from beyond_grid.registry import load_game_spec
 from beyond_grid.spec import GameSpec, SpecError, parse_spec
 
-ENGINES: tuple[str, ...] = ("pybullet", "native")
-DEFAULT_ENGINE = "pybullet"
+ENGINES: tuple[str, ...] = ("native", "pybullet")
+DEFAULT_ENGINE = "native"
 
 
 class UnknownEngine(SpecError):

@@ -28,6 +28,7 @@ import json
 import os
 import sys
 
+from beyond_grid.engines import DEFAULT_ENGINE, ENGINES
 from beyond_grid.spec import repeated_seed
 from beyond_grid.specio import SpecError
 from dsl import DslError
@@ -47,9 +48,21 @@ POLICY_HELP = ("program text, @file, or one of the spec's own: 'original' (the o
                "policy), 'original:2', 'original:3', ... (its commented-out alternatives), 'reference', 'trivial'")
 
 
-def _game(name: str):
+def _game(name: str, engine: str = DEFAULT_ENGINE):
     from beyond_grid.engines import load_game
-    return load_game(name)
+    return load_game(name, engine=engine)
+
+
+def _factory(args):
+    """The search workers' game factory for --engine."""
+    from beyond_grid.engines import engine_factory
+    return engine_factory(args.engine)
+
+
+def _engine_option(p) -> None:
+    p.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                   help=f"native (numba, the default) or pybullet (the readable reference); "
+                        f"the same scores bit for bit (default {DEFAULT_ENGINE})")
 
 
 def _policy_text(game, arg: str) -> tuple[str, str]:
@@ -126,7 +139,7 @@ def cmd_describe(args) -> int:
 
 
 def cmd_play(args) -> int:
-    game = _game(args.game)
+    game = _game(args.game, args.engine)
     text, origin = _policy_text(game, args.policy)
     policy = game.compile(text, origin=origin)
     seeds = _seed_list(game, args.seeds, args.seed_list)
@@ -181,7 +194,7 @@ def cmd_render(args) -> int:
         name = args.game or found["game"]
         if name is None:
             raise CliError(f"--from {args.from_dir}: summary.json names no game; give GAME")
-        game = _game(name)
+        game = _game(name, args.engine)
         if found["game"] and found["game"].lower() != game.spec.name.lower():
             raise CliError(f"--from {args.from_dir}: the search was on {found['game']}, not {game.spec.name}")
         text, origin = found["program"], str(Path(args.from_dir) / "best.dsl")
@@ -189,7 +202,7 @@ def cmd_render(args) -> int:
     else:
         if args.game is None or args.policy is None:
             raise CliError("render needs GAME and --policy PROGRAM (or --from a search's output folder)")
-        game = _game(args.game)
+        game = _game(args.game, args.engine)
         text, origin = _policy_text(game, args.policy)
     policy = game.compile(text, origin=origin)
     if not html:
@@ -350,7 +363,7 @@ def cmd_search(args) -> int:
         return _list_antipatterns()
     if not args.game:
         raise CliError("search needs a GAME (beyond-grid games lists them)")
-    game = _game(args.game)
+    game = _game(args.game, args.engine)
     cfg = _search_config(args)
     if args.counts:
         size = args.max_size or 8
@@ -358,14 +371,13 @@ def cmd_search(args) -> int:
             raise CliError(f"--counts builds every expression up to --max-size; "
                            f"at most {COUNTS_MAX_SIZE} (the kept expressions are built), got {size}")
         return _print_counts(game.spec, size, cfg)
-    from beyond_grid.engines import game_from_source
     from synth.search import Search
     out = args.out or f"out/search/{game.spec.name.lower()}"
     _seed_count(game, args.seeds)
     state = checkpoint_to_resume(out, resume=args.resume, overwrite=args.overwrite)
     recorder = open_recorder(out, resumed=state is not None, quiet=args.quiet)
     try:
-        run = Search(game.spec, cfg, recorder, game_from_source, checkpoint=recorder.checkpoint, resume=state)
+        run = Search(game.spec, cfg, recorder, _factory(args), checkpoint=recorder.checkpoint, resume=state)
     except ValueError as exc:       # a checkpoint of another search (ResumeError) too
         raise CliError(str(exc)) from None
     budget = f"{cfg.minutes:g} min" if cfg.minutes else "no time limit"
@@ -385,7 +397,6 @@ def cmd_search(args) -> int:
 
 def cmd_sketch(args) -> int:
     """A sketch search (synth.sketch): the best completed policy per fragment size."""
-    from beyond_grid.engines import game_from_source
     from synth.search import SearchConfig
     from synth.sketch import SketchError, sketch_search
     if args.auto:
@@ -395,7 +406,7 @@ def cmd_sketch(args) -> int:
     given = [opt for dest, (opt, default) in args.auto_only.items() if getattr(args, dest) != default]
     if given:
         raise CliError(f"sketch: {given[0]} is an --auto option (this sketch search would ignore it)")
-    game = _game(args.game)
+    game = _game(args.game, args.engine)
     text, _ = read_program(args.sketch)
     workers = 0 if args.workers is None else args.workers
     cfg = SearchConfig(minutes=args.minutes, max_size=args.max_size, workers=workers, seeds=args.seeds,
@@ -405,7 +416,7 @@ def cmd_sketch(args) -> int:
     state = checkpoint_to_resume(out, resume=args.resume, overwrite=args.overwrite)
     try:
         cfg.check()
-        run = sketch_search(game.spec, text, cfg, tuple(args.antipattern), None, game_from_source,
+        run = sketch_search(game.spec, text, cfg, tuple(args.antipattern), None, _factory(args),
                            checkpoint=f"{out}/state.json", resume=state)
     except (SketchError, ValueError) as exc:      # a checkpoint of another search (ResumeError) too
         raise CliError(str(exc)) from None
@@ -428,7 +439,6 @@ def cmd_sketch(args) -> int:
 def _cmd_autosketch(args) -> int:
     """`sketch GAME --auto`: sketches punched into the best programs so far,
     each hole searched bottom-up, one budget (synth.autosketch)."""
-    from beyond_grid.engines import game_from_source
     from synth.autosketch import DEFAULT_HOLE_SIZES, AutoConfig, auto_sketch_search
     from synth.search import SearchConfig
     if args.sketch is not None:
@@ -436,7 +446,7 @@ def _cmd_autosketch(args) -> int:
     for opt in ("resume", "antipattern"):
         if getattr(args, opt):
             raise CliError(f"sketch --auto: --{opt} is not supported")
-    game = _game(args.game)
+    game = _game(args.game, args.engine)
     try:
         sizes = tuple(int(x) for x in args.hole_sizes.split(",") if x.strip()) if args.hole_sizes else None
     except ValueError:
@@ -460,7 +470,7 @@ def _cmd_autosketch(args) -> int:
     checkpoint_to_resume(out, overwrite=args.overwrite, resumable=False)
     try:
         cfg.check()
-        run = auto_sketch_search(game.spec, cfg, auto, None, game_from_source)
+        run = auto_sketch_search(game.spec, cfg, auto, None, _factory(args))
     except ValueError as exc:
         raise CliError(str(exc)) from None
     recorder = open_recorder(out, resumable=False, quiet=args.quiet)   # an auto sketch keeps no checkpoint
@@ -492,8 +502,8 @@ def _cmd_autosketch(args) -> int:
 
 def cmd_tool(args) -> int:
     """JSON-RPC 2.0 over stdin/stdout, one request a line (docs/agent.md)."""
-    from agent_tools.tool import serve
-    return serve()
+    from agent_tools.tool import Tool, serve
+    return serve(tool=Tool(args.engine))
 
 
 def cmd_mcp(args) -> int:
@@ -502,9 +512,10 @@ def cmd_mcp(args) -> int:
         import mcp.server.fastmcp  # noqa: F401
 
         from agent_tools.mcp_server import serve
+        from agent_tools.tool import Tool
     except ImportError as exc:
         raise CliError(f"beyond-grid mcp needs the agents extra (pip install 'beyond-grid[agents]'): {exc}") from None
-    return serve()
+    return serve(tool=Tool(args.engine))
 
 
 def cmd_agent(args) -> int:
@@ -568,6 +579,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object (scores, min, mean)")
     p.add_argument("--trace", default=None, metavar="FILE.jsonl",
                    help="write every frame (objects, actions, reward, events) as one JSON line")
+    _engine_option(p)
     p.set_defaults(fn=cmd_play)
 
     p = sub.add_parser("render", help="a top-down animation, picture or interactive HTML replay of a rollout")
@@ -582,6 +594,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "out.gif, out.mp4 (needs the viz extra) or out.png")
     p.add_argument("--every", type=int, default=3, help="animation: one picture every N frames (default 3)")
     p.add_argument("--frame", type=int, default=None, help="stop at this frame (a .png shows the episode up to it)")
+    _engine_option(p)
     p.set_defaults(fn=cmd_render)
 
     p = sub.add_parser("search", help="bottom-up policy search (docs/search.md)",
@@ -629,6 +642,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--snapshot-every", type=float, default=10.0,
                    help="seconds between progress lines and snapshot records (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    _engine_option(p)
     p.set_defaults(fn=cmd_search)
 
     p = sub.add_parser("sketch", help="sketch search: fill a program's holes (docs/agent.md)",
@@ -676,6 +690,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--no-pictures", action="store_true", help="skip best.png")
     # what a sketch without --auto must leave alone (it would be ignored there; skipping the
     # held-out scores or the picture it never makes is harmless)
+    _engine_option(p)
     p.set_defaults(fn=cmd_sketch, auto_only={x.dest: (x.option_strings[0], x.default) for x in a._group_actions
                                              if x.dest not in ("no_heldout", "no_pictures")})
 
@@ -684,12 +699,14 @@ def build_parser() -> argparse.ArgumentParser:
                                    "stdout, until stdin ends. Methods: games, describe, check, evaluate, "
                                    "sketch, render (docs/agent.md section 2; a bad request gets a JSON-RPC "
                                    "error, and the tool goes on).")
+    _engine_option(p)
     p.set_defaults(fn=cmd_tool)
 
     p = sub.add_parser("mcp", help="the tool's methods as an MCP server over stdio (docs/agent.md)",
                        description="The tool's six methods as MCP tools, served over stdio with the official "
                                    "MCP SDK (the agents extra), for an agent such as the Codex CLI or Claude "
                                    "Code (docs/agent.md section 3).")
+    _engine_option(p)
     p.set_defaults(fn=cmd_mcp)
 
     p = sub.add_parser("agent", help="run an LLM agent on a game: agentic sketching or the coding agent",

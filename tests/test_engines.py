@@ -34,7 +34,7 @@ def test_load_game_by_name_path_or_spec():
 
 
 def test_unknown_engine_and_game_are_one_line_spec_errors():
-    with pytest.raises(UnknownEngine, match=r"^unknown engine 'bullet'; engines: pybullet, native$"):
+    with pytest.raises(UnknownEngine, match=r"^unknown engine 'bullet'; engines: native, pybullet$"):
         load_game("MouseCats", engine="bullet")
     with pytest.raises(UnknownEngine):
         engine_factory("bullet")

@@ -173,12 +173,12 @@ def _small(name: str, frames: int) -> str:
 
 def _search(source: str, file: str, memo_mb: float, workers: int = 0, backend: str = "local",
             max_size: int = 6):
-    from beyond_grid.engines import game_from_source
+    from beyond_grid.engines import engine_factory
     from synth.search import SearchConfig, search
     spec = parse_spec(source, file)
     cfg = SearchConfig(max_size=max_size, min_size=1, seeds=3, workers=workers, backend=backend,
                        heldout=False, memo_mb=memo_mb, prefetch=False)
-    return search(spec, cfg, game_factory=game_from_source)
+    return search(spec, cfg, game_factory=engine_factory("pybullet"))     # the memo is the reference's
 
 
 def _same_search(a, b, counts=("tested", "candidates", "cut", "rollouts", "frames", "errors")):
@@ -219,13 +219,13 @@ def test_search_memo_same_with_workers():
 
 
 def test_memo_counters_in_history(tmp_path):
-    from beyond_grid.engines import game_from_source
+    from beyond_grid.engines import engine_factory
     from synth.record import Recorder
     from synth.search import Search, SearchConfig
     spec = parse_spec(_small("ButtonCheese", 200), "buttoncheese.yaml")
     rec = Recorder(str(tmp_path), quiet=True)
     cfg = SearchConfig(max_size=8, min_size=1, seeds=2, workers=0, heldout=False, memo_mb=64.0)
-    res = Search(spec, cfg, rec, game_from_source).run()
+    res = Search(spec, cfg, rec, engine_factory("pybullet")).run()
     rec.finish(res, None, picture=False)
     import json
     end = [json.loads(x) for x in (tmp_path / "history.jsonl").read_text().splitlines()][-1]

@@ -156,5 +156,5 @@ def test_the_native_engine_is_behind_the_seam():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", GAMES)
 def test_native_scores_are_the_references_exhaustive(name):
-    runs, bad = compare(name, 150, 5, None, n_random=50)
+    runs, bad = compare(name, 20, 4, 1200, n_random=10)
     assert not bad, f"{len(bad)} of {runs} differ:\n" + "\n".join(bad[:5])

@@ -322,7 +322,7 @@ class Checker:
 
 @cache
 def fresh_game(name):
-    return load_game(name)
+    return load_game(name, engine="pybullet")      # the reference, whose frame parts are checked
 
 
 def play(name: str, policy: str, seed: int, frames: int) -> Checker:

@@ -366,7 +366,16 @@ def body_gap(F, I, ft, a, b):
 def contacts(F, I, alive, contact, n, ft):
     """Sim._contacts' flag update: the pairs (lower index first) that started
     touching, in the order their handlers run ((k, 2) int64)."""
-    pairs = np.empty((16, 2), np.int64)
+    pairs = np.empty((max(1, n * (n - 1) // 2), 2), np.int64)
+    m = contacts_into(F, I, alive, contact, n, ft, pairs)
+    return pairs[:m].copy()
+
+
+@njit(cache=True, nogil=True)
+def contacts_into(F, I, alive, contact, n, ft, pairs):
+    """`contacts` into a caller's buffer (at least n (n - 1) / 2 rows: each
+    pair starts once); how many pairs. Allocates nothing (the native frame
+    loop runs without numba's reference counting)."""
     m = 0
     for i in range(n):
         if not alive[i] or I[IHOLD, i] >= 0:
@@ -402,17 +411,13 @@ def contacts(F, I, alive, contact, n, ft):
                 if not contact[i, j]:
                     contact[i, j] = True
                     contact[j, i] = True
-                    if m == pairs.shape[0]:
-                        grown = np.empty((2 * m, 2), np.int64)
-                        grown[:m] = pairs
-                        pairs = grown
                     pairs[m, 0] = i if i < j else j
                     pairs[m, 1] = j if i < j else i
                     m += 1
             elif contact[i, j]:
                 contact[i, j] = False
                 contact[j, i] = False
-    return pairs[:m].copy()
+    return m
 
 
 @njit(cache=True, nogil=True)

@@ -40,6 +40,7 @@ def ensure_compiled(announce: bool = True) -> float:
     compiles for about a minute and says so on stderr, once."""
     if _COMPILED[0]:
         return 0.0
+    _COMPILED[0] = True         # (the games below are native games too)
     t0 = time.perf_counter()
     index = getattr(getattr(_loop.play, "_cache", None), "_cache_file", None)
     cold = index is None or not os.path.exists(index._index_path)
@@ -49,7 +50,6 @@ def ensure_compiled(announce: bool = True) -> float:
     for name in ("ButtonCheese", "Hide"):       # a level without solid tiles and one with them
         game = NativeGame(load_game_spec(name))
         game.episode(game.spec.seeds[0], game.spec.named_policy("reference"), frames=2).run()
-    _COMPILED[0] = True
     return time.perf_counter() - t0
 
 
@@ -58,6 +58,7 @@ class NativeGame(Game):
     engine = "native"
 
     def __init__(self, spec, level=None):
+        ensure_compiled()        # once per process, before a search forks its workers
         super().__init__(spec, level)
         self.programs = link_programs(self)        # DslError: a program the bytecode cannot hold
         self.tt = template_table(self)
@@ -68,6 +69,7 @@ class NativeGame(Game):
                 self.oslots[t.index, sl] = True
         self._bytecode: dict = {}
         self._scratch = _vm.Scratch(self.programs.stack, 64)
+        self._pairs = np.zeros((1, 2), dtype=np.int64)
 
     def _program(self, fn) -> Program:
         prog = self._bytecode.get(fn)
@@ -77,6 +79,12 @@ class NativeGame(Game):
             env = self.spec.player_template.env(effects=False)
             prog = self._bytecode[fn] = compile_bytecode(fn.node, env, expected=Type.ACTION)
         return prog
+
+    def pairs(self, capacity: int) -> np.ndarray:
+        """The loop's buffer of contacts starting in a frame."""
+        if self._pairs.shape[0] < capacity * (capacity - 1) // 2 + 1:
+            self._pairs = np.zeros((capacity * (capacity - 1) // 2 + 1, 2), dtype=np.int64)
+        return self._pairs
 
     def scratch(self, stack: int, capacity: int) -> _vm.Scratch:
         if not self._scratch.fits(stack, capacity):
@@ -122,7 +130,7 @@ class NativeEpisode:
             gp = g.programs
             self._L = _loop.Loop(gp.code, gp.consts, gp.entry, gp.game_frame, prog.code, prog.consts,
                                  self._program is not None, g.player_index, g.uses_physics, g.oslots,
-                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs)
+                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, g.pairs(st.capacity))
             self._w = w
             self._still = _loop.still_for(w)
         return self._w

@@ -16,8 +16,8 @@ a frame left the state exactly as it found it and drew nothing (the
 reference's settled jump: every later frame would be that frame again).
 
 Everything lives in the arrays of a `native.state.NativeState` and a
-`Loop` (the programs, the statics, the scratch); nothing is allocated per
-frame but the contact pairs.
+`Loop` (the programs, the statics, the scratch); the loop itself
+allocates nothing (the contact pairs go into the Loop's buffer).
 """
 from __future__ import annotations
 
@@ -33,6 +33,8 @@ from beyond_grid.native import state as _nstate
 from beyond_grid.native import vm as _vm
 from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_USE
 from beyond_grid.native.state import C_PEND, M_HALF_H, M_HALF_W, M_N, M_SOLID, M_WOX, M_WOY, SC_SCORE
+
+_kernel = njit(cache=True, nogil=True)
 
 ITPL, ISTUN = NF.ITPL, NF.ISTUN
 TCOLL = NF.TCOLL
@@ -57,14 +59,15 @@ class Loop(NamedTuple):
     lk: np.ndarray
     fe: np.ndarray
     cs: np.ndarray
+    pairs: np.ndarray         # int64 (CAP (CAP - 1) / 2 + 1, 2): the contacts that start in a frame
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def _run(L, w, pc, me):
     return _vm.run(L.code, L.consts, w, pc, me, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def step(L, w):
     """One frame of `w` (its counter is the caller's); whether a destroy ran."""
     F, I, alive, meta = w.F, w.I, w.alive, w.meta
@@ -114,8 +117,8 @@ def step(L, w):
             colliders = True
             break
     if colliders:
-        pairs = NF.contacts(F, I, alive, w.contact, n, ft)
-        for q in range(pairs.shape[0]):
+        pairs = L.pairs
+        for q in range(NF.contacts_into(F, I, alive, w.contact, n, ft, pairs)):
             a = pairs[q, 0]
             b = pairs[q, 1]
             e = L.entry[I[ITPL, a], P_COLLISION]
@@ -154,7 +157,7 @@ def still_for(w) -> Still:
                  np.empty_like(w.contact), np.empty_like(w.surf), np.zeros(4))
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def _same_cheap(w, s):
     n = int(w.meta[M_N])
     if s.sc[3] == 0.0 or n != int(s.sc[1]):
@@ -177,7 +180,7 @@ def _same_cheap(w, s):
     return True
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def _same_rest(w, s):
     n = int(w.meta[M_N])
     a = w.sto.view(np.int64)
@@ -197,26 +200,38 @@ def _same_rest(w, s):
     return True
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def _take_cheap(w, s):
     n = int(w.meta[M_N])
-    s.F[:, :n] = w.F[:, :n]
-    s.I[:, :n] = w.I[:, :n]
-    s.alive[:n] = w.alive[:n]
+    for r in range(w.F.shape[0]):
+        for o in range(n):
+            s.F[r, o] = w.F[r, o]
+    for r in range(w.I.shape[0]):
+        for o in range(n):
+            s.I[r, o] = w.I[r, o]
+    for o in range(n):
+        s.alive[o] = w.alive[o]
     s.sc[0] = w.sc[SC_SCORE]
     s.sc[1] = n
     s.sc[3] = 1.0
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def _take_rest(w, s):
-    s.sto[:, :, :] = w.sto
-    s.contact[:, :] = w.contact
-    s.surf[:, :] = w.surf
+    for o in range(w.sto.shape[0]):
+        for k in range(w.sto.shape[1]):
+            s.sto[o, k, 0] = w.sto[o, k, 0]
+            s.sto[o, k, 1] = w.sto[o, k, 1]
+    for i in range(w.contact.shape[0]):
+        for j in range(w.contact.shape[1]):
+            s.contact[i, j] = w.contact[i, j]
+    for i in range(w.surf.shape[0]):
+        for j in range(w.surf.shape[1]):
+            s.surf[i, j] = w.surf[i, j]
     s.sc[2] = 1.0
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def settled(w, s, drew):
     """Whether the frame just played left the state as the one before left
     it and drew nothing (then every later frame is that frame again)."""
@@ -234,7 +249,7 @@ def settled(w, s, drew):
     return False
 
 
-@njit(cache=True, nogil=True)
+@_kernel
 def play(L, w, s, frame, limit, jump):
     """Frames from `frame` to `limit`: (frame reached, no player left,
     frames jumped)."""
