@@ -495,15 +495,23 @@ def tile_under(x, y, W, H):
 @njit(cache=True, nogil=True)
 def random_tile(solid, F, alive, n, g):
     """level.random_tile over the objects' centres (-1: none free)."""
+    nt = solid.shape[0] * solid.shape[1]
+    return random_tile_into(solid, F, alive, n, g, np.empty(nt, np.bool_), np.empty(nt, np.bool_))
+
+
+@njit(cache=True, nogil=True)
+def random_tile_into(solid, F, alive, n, g, taken, seen):
+    """`random_tile` with the caller's scratch (two bool arrays of at least
+    H x W): it allocates nothing, so the interpreter, which runs without
+    numba's reference counting, can create."""
     H, W = solid.shape
     nt = H * W
-    taken = np.empty(nt, np.bool_)
     n_solid = 0
     for f in range(nt):
         taken[f] = solid[f // W, f % W] != 0
         if taken[f]:
             n_solid += 1
-    seen = np.zeros(nt, np.bool_)
+        seen[f] = False
     n_seen = 0
     for o in range(n):
         if alive[o]:
@@ -571,6 +579,14 @@ def create(F, I, alive, contact, n, ft, solid, g, t):
     no slot or no tile is free (the position is drawn even without a slot,
     the heading only with both). The caller writes the new object's storage
     defaults and runs its lets (DSL)."""
+    nt = solid.shape[0] * solid.shape[1]
+    return create_into(F, I, alive, contact, n, ft, solid, g, t, np.empty(nt, np.bool_), np.empty(nt, np.bool_))
+
+
+@njit(cache=True, nogil=True)
+def create_into(F, I, alive, contact, n, ft, solid, g, t, taken, seen):
+    """`create` with the caller's scratch for its random tile (see
+    random_tile_into): allocates nothing."""
     cap = alive.shape[0]
     slot = -1
     for k in range(n):
@@ -579,7 +595,7 @@ def create(F, I, alive, contact, n, ft, solid, g, t):
             break
     if slot < 0 and n < cap:
         slot = n
-    f = random_tile(solid, F, alive, n, g)
+    f = random_tile_into(solid, F, alive, n, g, taken, seen)
     if f < 0:
         return -1, n
     H, W = solid.shape

@@ -50,6 +50,7 @@ State); the rest is built (storage encoded) or static per level (cached).
     lets   int64   (T,)           each template's lets block in the linked code
                                   (`dsl.bytecode.ProgramSet.stores`), -1 none,
                                   LETS_UNKNOWN when no game program set is linked
+    tbuf   bool    (2, H * W)     create's scratch (frame.create_into)
 
 The geometry fields are `beyond_grid.native.geometry`'s tables: `grid(w)` is its
 (solid, ring, ox, oy) and `rays(w, t)` its per-radius tuple for template t
@@ -115,6 +116,7 @@ class NativeState(NamedTuple):
     lsolid: np.ndarray
     dflt: np.ndarray
     lets: np.ndarray
+    tbuf: np.ndarray
 
 
 # --- geometry's arguments from a NativeState (inlined: building a tuple of views costs nothing) ---
@@ -322,7 +324,7 @@ def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | N
     return NativeState(state._f, state._i, state.alive, sto, template_table(game) if tt is None else tt, meta,
                        surf, solid, ring, redge, rstart, rlist, rgeo, R.from_pcg(state.rng), sc, cnt, pend,
                        state.contact, NF.frame_table(game), lsolid, defaults_table(game, sto.shape[1]),
-                       np.ascontiguousarray(lets, dtype=np.int64))
+                       np.ascontiguousarray(lets, dtype=np.int64), np.zeros((2, lsolid.size), dtype=np.bool_))
 
 
 def store(game, state, w: NativeState) -> None:

@@ -972,7 +972,8 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
         # ---- create, and its lets as a call
         elif op == CREATE:
             t = int(st[sp - 1])
-            o, n = NF.create(F, I, w.alive, w.contact, int(meta[M_N]), w.ft, w.lsolid, w.rng, t)
+            o, n = NF.create_into(F, I, w.alive, w.contact, int(meta[M_N]), w.ft, w.lsolid, w.rng, t,
+                                  w.tbuf[0], w.tbuf[1])
             meta[M_N] = n
             st[sp - 1] = float(o)
             if o >= 0:
@@ -1122,5 +1123,6 @@ def decode(t, st):
     return float(st[0])
 
 
-# the kernels inline geometry's and state's and read dsl's constants: an edit to any compiles them again
-cache_depends_on(globals(), G, _nstate, _bytecode, _compiler, _grammar)
+# the kernels inline geometry's and state's, call frame's and rng's, and read dsl's constants: an
+# edit to any compiles them again
+cache_depends_on(globals(), G, NF, R, _nstate, _bytecode, _compiler, _grammar)
