@@ -68,7 +68,7 @@ def _pass(game, policies, seeds, frames) -> tuple[float, int, list[float]]:
 
 
 def measure(name: str, n_seeds: int, n_cand: int, frames: int | None, repeats: int) -> dict:
-    ref, nat = load_game(name), load_game(name, engine="native")
+    ref, nat = load_game(name, engine="pybullet"), load_game(name, engine="native")
     texts = [ref.spec.named_policy("reference")] + candidates(ref.spec, n_cand)
     seeds = ref.spec.seeds[:n_seeds]
     pr = [ref.compile(t) for t in texts]

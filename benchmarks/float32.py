@@ -44,7 +44,7 @@ def _round(ep) -> None:
 
 @functools.cache
 def _game(name: str, which: str):
-    game = load_game(name)
+    game = load_game(name, engine="pybullet")      # the reference (its Sim is rounded)
     return game, game.compile(game.spec.named_policy(which), origin=f"{game.spec.file}: {which}")
 
 

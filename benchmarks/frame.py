@@ -481,7 +481,7 @@ def object_slots(game) -> np.ndarray:
 
 
 def bench_game(name: str, frames: int, repeats: int, min_calls: int, chunk: int) -> dict:
-    game = load_game(name)
+    game = load_game(name, engine="pybullet")      # the reference, whose parts are timed
     seed, played, calls = record(game, frames)
     solid = np.ascontiguousarray(np.asarray(game.world(seed).solid, dtype=bool))
     S = NF.statics(game, G.NativeWorld(solid, game.width, game.height, game.radii))

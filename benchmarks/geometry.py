@@ -107,7 +107,7 @@ def main(argv=None) -> None:
     print("us per call: reference / native from Python / native in numba, and reference / native-in-numba")
     print(f"{'game':<14}" + "".join(f"{h:>36}" for h in ("sweep_many (32 rays)", "sweep", "move_hits")))
     for name in names:
-        g = load_game(name)
+        g = load_game(name, engine="pybullet")
         seed = g.spec.seeds[0]
         lv = g.level(seed)
         solid = np.asarray(lv.solid, dtype=bool)

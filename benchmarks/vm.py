@@ -81,7 +81,7 @@ def _best(f, repeats: int) -> float:
 
 
 def bench_game(name: str, n_states: int, n_cand: int, repeats: int) -> dict:
-    game = load_game(name)
+    game = load_game(name, engine="pybullet")
     spec = game.spec
     env = spec.player_template.env(effects=False)
     texts = []
