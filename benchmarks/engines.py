@@ -32,27 +32,11 @@ import dsl  # noqa: E402
 from beyond_grid.engines import load_game  # noqa: E402
 from beyond_grid.native.game import ensure_compiled  # noqa: E402
 from beyond_grid.registry import game_names  # noqa: E402
-from synth.enumerate import Store  # noqa: E402
-from synth.grammar import search_grammar  # noqa: E402
-from synth.matcher import Matcher  # noqa: E402
+from synth.counts import sample_candidates  # noqa: E402
 
 
 def _bits(x: float) -> int:
     return struct.unpack("<q", struct.pack("<d", float(x)))[0]
-
-
-def candidates(spec, n: int, pool: int = 600) -> list[str]:
-    if n <= 0:
-        return []
-    g = search_grammar(spec)
-    store = Store(g, Matcher(g), max_length=g.max_length)
-    ids = []
-    for i in store.actions():
-        ids.append(i)
-        if len(ids) >= pool:
-            break
-    step = max(1, len(ids) // n)
-    return [dsl.to_text(store.node(i)) for i in ids[::step][:n]]
 
 
 def _pass(game, policies, seeds, frames) -> tuple[float, int, list[float]]:
@@ -69,7 +53,7 @@ def _pass(game, policies, seeds, frames) -> tuple[float, int, list[float]]:
 
 def measure(name: str, n_seeds: int, n_cand: int, frames: int | None, repeats: int) -> dict:
     ref, nat = load_game(name, engine="pybullet"), load_game(name, engine="native")
-    texts = [ref.spec.named_policy("reference")] + candidates(ref.spec, n_cand)
+    texts = [ref.spec.named_policy("reference")] + [dsl.to_text(c) for c in sample_candidates(ref.spec, n_cand, 600)]
     seeds = ref.spec.seeds[:n_seeds]
     pr = [ref.compile(t) for t in texts]
     pn = [nat.compile(t) for t in texts]

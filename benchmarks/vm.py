@@ -40,9 +40,7 @@ from beyond_grid.registry import game_names  # noqa: E402
 from dsl import compiler  # noqa: E402
 from dsl.bytecode import compile_bytecode  # noqa: E402
 from dsl.types import Type  # noqa: E402
-from synth.enumerate import Store  # noqa: E402
-from synth.grammar import search_grammar  # noqa: E402
-from synth.matcher import Matcher  # noqa: E402
+from synth.counts import sample_candidates  # noqa: E402
 
 INNER = 50
 
@@ -57,18 +55,6 @@ def record(game, n: int, stride: int = 45):
             ep.step()
         out.append(ep.state.copy())
     return out
-
-
-def candidates(spec, n: int, pool: int = 3000) -> list[str]:
-    g = search_grammar(spec)
-    store = Store(g, Matcher(g), max_length=g.max_length)
-    ids = []
-    for i in store.actions():
-        ids.append(i)
-        if len(ids) >= pool:
-            break
-    step = max(1, len(ids) // n)
-    return [store.text(i) for i in ids[::step][:n]]
 
 
 def _best(f, repeats: int) -> float:
@@ -92,7 +78,7 @@ def bench_game(name: str, n_states: int, n_cand: int, repeats: int) -> dict:
         except dsl.DslError:
             continue
         texts.append(t)
-    texts += candidates(spec, n_cand)
+    texts += [dsl.to_text(c) for c in sample_candidates(spec, n_cand)]
     states = record(game, n_states)
     tt = template_table(game)
     cases = []          # (fn, prog, sim, world, me)

@@ -150,4 +150,22 @@ def ablation(spec_or_grammar, max_length: int, rules=None, ours: bool = True) ->
     return out
 
 
-__all__ = ["ablation", "count_space", "counts"]
+__all__ = ["ablation", "count_space", "counts", "sample_candidates"]
+
+
+def sample_candidates(spec, n: int, pool: int = 3000) -> list:
+    """n of the search's first `pool` candidates (actions, in enumeration
+    order), evenly spread: the programs the engines' differential tests
+    and benchmarks run (trees; dsl.to_text for their text)."""
+    if n <= 0:
+        return []
+    g = search_grammar(spec)
+    store = Store(g, Matcher(g), max_length=g.max_length)
+    ids = []
+    for i in store.actions():
+        ids.append(i)
+        if len(ids) >= pool:
+            break
+    step = max(1, len(ids) // n)
+    return [store.node(i) for i in ids[::step][:n]]
+

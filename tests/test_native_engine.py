@@ -21,9 +21,7 @@ from beyond_grid.native.state import encode_storage
 from beyond_grid.protocol import EpisodeHandle, GameEngine
 from beyond_grid.registry import game_names
 from dsl.types import Type
-from synth.enumerate import Store
-from synth.grammar import search_grammar
-from synth.matcher import Matcher
+from synth.counts import sample_candidates
 from tests.programs import ProgramGen
 
 GAMES = tuple(game_names())
@@ -52,19 +50,6 @@ def games(name: str):
     return load_game(name), load_game(name, engine="native")
 
 
-def candidates(spec, n: int, pool: int = 2000) -> list[str]:
-    """n of the search's first `pool` candidates, evenly spread."""
-    g = search_grammar(spec)
-    store = Store(g, Matcher(g), max_length=g.max_length)
-    ids = []
-    for i in store.actions():
-        ids.append(i)
-        if len(ids) >= pool:
-            break
-    step = max(1, len(ids) // n)
-    return [dsl.to_text(store.node(i)) for i in ids[::step][:n]]
-
-
 def policies(spec, n_candidates: int, n_random: int = 0) -> list[str]:
     out = []
     for name in NAMED:
@@ -75,7 +60,7 @@ def policies(spec, n_candidates: int, n_random: int = 0) -> list[str]:
         if text:
             out.append(text)
     if n_candidates:
-        out += candidates(spec, n_candidates)
+        out += [dsl.to_text(c) for c in sample_candidates(spec, n_candidates, 2000)]
     if n_random:
         gen = ProgramGen(11, spec.player_template.env(effects=False), max_depth=4)
         out += [dsl.to_text(gen.gen(Type.ACTION, 0, ())) for _ in range(n_random)]

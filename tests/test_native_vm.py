@@ -31,9 +31,7 @@ from dsl.errors import DslError
 from dsl.forms import impure
 from dsl.typecheck import analyse
 from dsl.types import Type
-from synth.enumerate import Store
-from synth.grammar import search_grammar
-from synth.matcher import Matcher
+from synth.counts import sample_candidates
 from tests.programs import ProgramGen
 
 GAMES = tuple(game_names())
@@ -143,19 +141,6 @@ def _edge_states(game, states):
 
 # --- programs --------------------------------------------------------------------------------------
 
-def candidates(spec, n: int, pool: int = 3000) -> list:
-    """n candidates spread evenly over the search's first `pool`."""
-    g = search_grammar(spec)
-    store = Store(g, Matcher(g), max_length=g.max_length)
-    ids = []
-    for i in store.actions():
-        ids.append(i)
-        if len(ids) >= pool:
-            break
-    step = max(1, len(ids) // n)
-    return [store.node(i) for i in ids[::step][:n]]
-
-
 def programs(game, n_candidates: int, n_random: int):
     """(label, template index, node, env, expected type) to compare."""
     spec = game.spec
@@ -175,7 +160,7 @@ def programs(game, n_candidates: int, n_random: int):
             out.append((f"{t.name}.sensor {s.name}", t.index, s.expr, env, s.type))
         if t.script is not None and t.index != player.index:
             out.append((f"{t.name}.script", t.index, t.script, env, Type.ACTION))
-    for k, node in enumerate(candidates(spec, n_candidates)):
+    for k, node in enumerate(sample_candidates(spec, n_candidates)):
         out.append((f"candidate {k}", player.index, node, penv, Type.ACTION))
     for text in _targeted_for(spec):
         try:
