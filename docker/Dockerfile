@@ -38,6 +38,12 @@ COPY game_specs ./game_specs
 COPY experiments ./experiments
 # the README's install line, with the runtime extras
 RUN pip install --no-cache-dir -e ".[${EXTRAS}]"
+# the native engine compiled once, at build time (about a minute), into a cache the app user
+# can write (numba compiles again only on a CPU unlike the build machine's)
+ENV NUMBA_CACHE_DIR=/opt/beyond-grid/numba-cache
+RUN mkdir -p "$NUMBA_CACHE_DIR" \
+    && python -c "from beyond_grid.native.game import ensure_compiled; ensure_compiled()" \
+    && chown -R 1000:1000 "$NUMBA_CACHE_DIR"
 COPY docker/entrypoint.sh /usr/local/bin/beyond-grid-entrypoint
 RUN chmod 0755 /usr/local/bin/beyond-grid-entrypoint
 
