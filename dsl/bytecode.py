@@ -356,8 +356,9 @@ class ProgramSet:
 
         ps = ProgramSet()
         at = ps.add(node, env, expected=Type.ACTION)       # -> its entry pc
-        sensors = ps.stores([(slot, node), ...], env)      # each value into its slot, then HALT
-        lets = ps.stores([(slot, node), ...], env, ret=True)   # ... then RET (a lets block)
+        sensors = ps.stores([(slot, node, type), ...], env)      # each value into its slot, then HALT
+        turn = ps.stores(items, env, then=script)                # ... then the script's value
+        lets = ps.stores(items, env, ret=True)                   # ... then RET (a lets block)
         code, consts = ps.code, ps.consts                  # after ps.finish()
     """
 
@@ -385,14 +386,20 @@ class ProgramSet:
         self.types[at] = t
         return at
 
-    def stores(self, items, env: Env, *, ret: bool = False, origin: str = "program") -> int:
-        """Link a block evaluating each (slot, node) in turn and storing the
-        value in me's storage slot (sensors; a template's lets with `ret`,
-        the block `create` calls); its entry."""
+    def stores(self, items, env: Env, *, ret: bool = False, then: Node | None = None,
+               expected: Type | None = None, origin: str = "program") -> int:
+        """Link a block evaluating each (slot, node, type) in turn and storing
+        the value in me's storage slot (sensors; a template's lets with
+        `ret`, the block `create` calls); `then`: a program run after them,
+        its value left on the stack (an object's turn: its sensors, then its
+        script, in one call); its entry."""
         at = len(self._em.code)
-        for slot, node, expected in items:
-            em, t = self._one(node, env, expected, origin)
+        for slot, node, typ in items:
+            em, t = self._one(node, env, typ, origin)
             em.op("STORE", slot, WIDTH[t], pops=WIDTH[t])
+        if then is not None:
+            em, t = self._one(then, env, expected, origin)
+            self.types[at] = t
         self._em.depth = 0
         self._em.op("RET" if ret else "HALT")
         return at

@@ -68,7 +68,7 @@ def differences(game, a, b) -> list[str]:
 
 @functools.cache
 def recorded(name: str, states: int, stride: int):
-    game = load_game(name)
+    game = load_game(name, engine="pybullet")      # the reference records the states
     ep = game.episode(game.spec.seeds[0], game.spec.named_policy("reference"))
     out = [ep.state.copy()]
     while len(out) < states and not ep.done:

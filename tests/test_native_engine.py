@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import dsl
+from beyond_grid.engine import Episode, Game
 from beyond_grid.engines import ENGINES, load_game
 from beyond_grid.native.game import NativeEpisode, NativeGame, ensure_compiled
 from beyond_grid.native.state import encode_storage
@@ -46,8 +47,11 @@ def state_hash(game, s) -> str:
 
 @functools.cache
 def games(name: str):
+    """(the reference, the native) builds of the game."""
     ensure_compiled(announce=False)
-    return load_game(name), load_game(name, engine="native")
+    ref, nat = load_game(name, engine="pybullet"), load_game(name, engine="native")
+    assert type(ref) is Game and type(nat) is NativeGame
+    return ref, nat
 
 
 def policies(spec, n_candidates: int, n_random: int = 0) -> list[str]:
@@ -75,7 +79,7 @@ def compare(name: str, n_candidates: int, seeds: int, frames: int | None, n_rand
         pr, pn = ref.compile(text), nat.compile(text)
         for seed in ref.spec.seeds[:seeds]:
             a, b = ref.episode(seed, pr, frames=frames), nat.episode(seed, pn, frames=frames)
-            assert isinstance(b, NativeEpisode)
+            assert type(a) is Episode and isinstance(b, NativeEpisode)
             with np.errstate(all="ignore"):
                 sa, sb = a.run(), b.run()
             runs += 1

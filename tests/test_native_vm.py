@@ -107,7 +107,7 @@ def canon(t: Type, v):
 def recorded(name: str, states: int, stride: int, seeds: int = 1):
     """(game, [State]) from the game's reference-policy episodes: a state
     every `stride` frames, the initial one included."""
-    game = load_game(name)
+    game = load_game(name, engine="pybullet")      # the reference records the states
     out = []
     for seed in game.spec.seeds[:seeds]:
         ep = game.episode(seed, game.spec.named_policy("reference"))

@@ -5,8 +5,9 @@ interpreter (`vm.run`, every DSL program) and the engine kernels
 A frame (`step`): the queue of destroys cleared; the game's onFrame; each
 live object in index order (one created during the frame at a higher index
 included): its template's onFrame, the stun countdown (a stunned object's
-turn ends there), its sensors block, its program (the player's policy, or
-its template's script) and the action's turn and step (`frame.act`), then
+turn ends there), its sensors block and its program (the player's policy;
+or its template's script, linked after the sensors as one block: one
+interpreter call), the action's turn and step (`frame.act`), then
 its onUse if the action uses; the flight pass (games with physics); the
 contacts (where a live object's template has onCollision) and, per pair
 that started touching, a's handler with #0 = b, then b's with #0 = a; held
@@ -31,7 +32,7 @@ from beyond_grid.native import frame as NF
 from beyond_grid.native import programs as _programs
 from beyond_grid.native import state as _nstate
 from beyond_grid.native import vm as _vm
-from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_USE
+from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_TURN, P_USE
 from beyond_grid.native.state import C_PEND, M_HALF_H, M_HALF_W, M_N, M_SOLID, M_WOX, M_WOY, SC_SCORE
 
 _kernel = njit(cache=True, nogil=True)
@@ -90,16 +91,17 @@ def step(L, w):
             if k > 0:
                 I[ISTUN, i] = k - 1
             else:
-                e = L.entry[t, P_SENSORS]
-                if e >= 0:
-                    _run(L, w, e, i)
-                acted = True
                 if t == L.player and L.has_policy:
+                    e = L.entry[t, P_SENSORS]
+                    if e >= 0:
+                        _run(L, w, e, i)
                     _vm.run(L.pcode, L.pconsts, w, 0, i, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
-                elif L.entry[t, P_SCRIPT] >= 0:
-                    _run(L, w, L.entry[t, P_SCRIPT], i)
-                else:
-                    acted = False
+                    acted = True
+                else:                          # its sensors and its script, in one call
+                    e = L.entry[t, P_TURN]
+                    if e >= 0:
+                        _run(L, w, e, i)
+                    acted = L.entry[t, P_SCRIPT] >= 0
                 if acted:
                     bnf = int(L.st[0])
                     use = L.st[1] != 0.0

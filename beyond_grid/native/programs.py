@@ -1,7 +1,8 @@
 """A game's every DSL program linked into one bytecode set, the code the
 native engine runs: the game's onFrame and, per template, its onFrame, its
-sensors (one block storing each in turn), its script, onUse, onCollision
-(`#0` the other object) and its lets block (what `create` calls).
+sensors (one block storing each in turn), its script, its turn (the
+sensors then the script, one block), onUse, onCollision (`#0` the other
+object) and its lets block (what `create` calls).
 
     gp = link_programs(game)            # beyond_grid.engine.Game
     w = native_state(game, state, lets=gp.lets)
@@ -21,9 +22,10 @@ from dsl.env import Env
 from dsl.errors import DslError
 from dsl.types import Type
 
-# columns of GamePrograms.entry (-1: the template has none)
-P_FRAME, P_SENSORS, P_SCRIPT, P_USE, P_COLLISION, P_LETS = range(6)
-NP = 6
+# columns of GamePrograms.entry (-1: the template has none); P_TURN: its
+# sensors and then its script in one block (one interpreter call a turn)
+P_FRAME, P_SENSORS, P_SCRIPT, P_USE, P_COLLISION, P_LETS, P_TURN = range(7)
+NP = 7
 
 
 class GamePrograms(NamedTuple):
@@ -67,8 +69,15 @@ def link_programs(game, extra=()) -> GamePrograms:
             items = [(slot, _node(fn, f"{origin}.sensors"), types[slot]) for slot, fn in info.sensors]
             entry[info.index, P_SENSORS] = ps.stores(items, env, origin=f"{origin}.sensors")
         if info.script is not None:
-            entry[info.index, P_SCRIPT] = ps.add(_node(info.script, f"{origin}.policy"), env,
-                                                 expected=Type.ACTION, origin=f"{origin}.policy")
+            script = _node(info.script, f"{origin}.policy")
+            entry[info.index, P_SCRIPT] = ps.add(script, env, expected=Type.ACTION, origin=f"{origin}.policy")
+            if info.sensors:
+                entry[info.index, P_TURN] = ps.stores(items, env, then=script, expected=Type.ACTION,
+                                                      origin=f"{origin}.policy")
+            else:
+                entry[info.index, P_TURN] = entry[info.index, P_SCRIPT]
+        else:
+            entry[info.index, P_TURN] = entry[info.index, P_SENSORS]
         if info.on_use is not None:
             entry[info.index, P_USE] = ps.add(_node(info.on_use, f"{origin}.on_use"), env,
                                               origin=f"{origin}.on_use")
@@ -85,5 +94,5 @@ def link_programs(game, extra=()) -> GamePrograms:
                         more)
 
 
-__all__ = ["NP", "P_COLLISION", "P_FRAME", "P_LETS", "P_SCRIPT", "P_SENSORS", "P_USE", "GamePrograms",
-           "link_programs"]
+__all__ = ["NP", "P_COLLISION", "P_FRAME", "P_LETS", "P_SCRIPT", "P_SENSORS", "P_TURN", "P_USE",
+           "GamePrograms", "link_programs"]
