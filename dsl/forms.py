@@ -6,7 +6,7 @@ The forms:
 
 * `scalar`: `dsl.compiler`'s Python, the reference meaning. A template
   (the arguments' source filled in, in order), or HAND: written by
-  `dsl.compiler._Gen` (literals, binders, control, the loops, the rules
+  `dsl.compiler.ScalarGen` (literals, binders, control, the loops, the rules
   whose value needs a temporary).
 * `bytecode`: `dsl.bytecode`, run by `beyond_grid.native.vm`. An opcode (the
   arguments pushed in order, then the opcode), Const(v) (a constant

@@ -54,7 +54,8 @@ def test_the_templates_call_only_exported_helpers():
 
 def test_the_random_rules_are_the_ones_that_draw():
     """RANDOM_OPS (what `impure` and the memo treat as drawing) are the rows
-    whose scalar form calls the runtime's generator."""
+    whose scalar form calls the runtime's draws (`create` draws too, for its
+    place and heading, but it is an effect, impure either way)."""
     draws = {op for op, f in FORMS.items() if re.search(r"rt\.(uniform|coin|random_direction)\(", f.scalar)}
     assert draws and draws == RANDOM_OPS
 
@@ -73,12 +74,18 @@ def test_each_rule_compiles_in_its_forms(rule):
         assert disassemble(prog)[-2].split()[1] == f.bytecode, disassemble(prog)   # the last before HALT
 
 
-VECTOR_ARG = [r for r in RULES if "vector" in [str(a) for a in r.args] and r.ret in (Type.FLOAT, Type.VECTOR)]
+# the rules a maxDirection body can read the direction through: a vector or a float argument
+VECTOR_ARG = [r for r in RULES if r.ret in (Type.FLOAT, Type.VECTOR) and r.op not in ("MAX_DIRECTION", "UNIFORM")
+              and any(str(a) in ("vector", "float") for a in r.args)]
 
 
 def _body(rule) -> str:
-    """A float maxDirection body that reads #0 through `rule` alone."""
-    args = ["#0" if str(a) == "vector" else SAMPLE[str(a)] for a in rule.args]
+    """A float maxDirection body that reads #0 through `rule` alone (a
+    float argument gets `(raydist #0)`, whose row has an array form)."""
+    args = []
+    for a in rule.args:
+        a = str(a)
+        args.append("#0" if a == "vector" else "(raydist #0)" if a == "float" else SAMPLE[a])
     inner = "(" + " ".join([rule.name] + args) + ")"
     return inner if rule.ret is Type.FLOAT else f"(dotproduct {inner} (dir self))"
 
@@ -87,7 +94,8 @@ def _body(rule) -> str:
 def test_the_vector_column_says_which_maxdirection_bodies_vectorise(rule):
     fn = compile_expr(parse(f"(go (maxDirection {_body(rule)}))"), POLICY_ENV)
     vectorised = "_maxdir_vec" in fn.source
-    assert vectorised == (FORMS[rule.op].vector and FORMS["DOTPRODUCT"].vector), fn.source
+    assert FORMS["RAYDIST"].vector and FORMS["DOTPRODUCT"].vector
+    assert vectorised == FORMS[rule.op].vector, fn.source
 
 
 LITERALS = ("DBVAR", "FLOAT", "TILE_VALUE", "TEMPLATE", "LOAD")

@@ -61,7 +61,9 @@ def differences(game, a, b) -> list[str]:
         out.append(f"score {a.score!r} != {b.score!r}")
     if (a.rng.state, a.rng.inc) != (b.rng.state, b.rng.inc):
         out.append("generator")
-    if list(a.pending) != list(b.pending):
+    # the objects queued for destroying, in the order first queued (the native queue keeps each
+    # once; the reference queues repeats and skips them when the frame ends)
+    if list(dict.fromkeys(a.pending)) != list(dict.fromkeys(b.pending)):
         out.append(f"pending {a.pending} != {b.pending}")
     return out
 

@@ -1011,10 +1011,15 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
 
 @inline_kernel
 def _queue(w, o):
-    """A destroy queued (Sim.destroy, State.pending)."""
+    """A destroy queued (Sim.destroy, State.pending), once: the reference
+    queues a repeat and then skips it (Sim._destroys), so the frame ends
+    the same, and the queue stays within the state's capacity."""
     k = w.cnt[C_PEND]
+    for q in range(k):
+        if w.pend[q] == o:
+            return
     if k == w.pend.shape[0]:
-        raise ValueError("too many destroys queued in one frame")
+        raise ValueError("a destroy of an object beyond the state's capacity")
     w.pend[k] = o
     w.cnt[C_PEND] = k + 1
 
