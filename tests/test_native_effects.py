@@ -188,3 +188,32 @@ def test_the_native_constants_are_the_engines():
     assert (vm.THROW_SPEED, vm.THROW_STUN, vm.HEARING, vm.VISION_COS) == \
         (E.THROW_SPEED, E.THROW_STUN, E.HEARING, E.VISION_COS)
     assert (NF.GRAVITY, NF.HOLD_DROP) == (E.GRAVITY, E.HOLD_DROP)
+
+
+def test_closest_whose_predicate_creates_scans_the_objects_it_started_with():
+    """The reference's `closest` scans a snapshot of the objects (its
+    predicate may create more, in a low free slot or above the last): the
+    native loop scans the same snapshot."""
+    game, recs = recorded("ButtonCheese", 10, 37)
+    mouse = game.spec.player_template
+    env = mouse.env()          # effects allowed, as in a handler
+    texts = ["(closest self (seq (create Cheese) (== (getTemplate #0) Cheese)) all)",
+             "(closest self (seq (create Cheese) (create Cheese) (not (== #0 none))) allVisible)",
+             "(closest self (== (getTemplate #0) Cheese) all)"]
+    nodes = [dsl.parse(t) for t in texts]
+    gp = NP.link_programs(game, extra=[(node, env) for node in nodes])
+    grew = 0
+    for s in recs:
+        me = next(o for o in s.objects() if s.tpl[o] == mouse.index)
+        for node, pc in zip(nodes, gp.extra):
+            a, b = s.copy(), s.copy()
+            sim = Sim(game, a)
+            want = dsl.compile_expr(node, env)(sim, me, ())
+            sim.flush()
+            w = native_state(game, b, lets=gp.lets)
+            sc = vm.scratch_for(gp.stack, b.capacity)
+            sc.run(gp.code, gp.consts, w, pc, me, ())
+            store(game, b, w)
+            assert differences(game, a, b) == [] and int(sc.st[0]) == want, (dsl.to_text(node), want, sc.st[0])
+            grew += a.n > s.n
+    assert grew > 0

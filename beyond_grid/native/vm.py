@@ -181,7 +181,8 @@ TILE_E = float(ord("E"))
 MAX_LOOPS = _bytecode.MAX_LOOPS
 MAX_BINDERS = _bytecode.MAX_BINDERS
 LF = 4 + 2 * NUM_RAYS     # a loop frame: best, argmax x, y, candidate gap, 32 dx, 32 dy
-LK = 5                    # index/candidate, has/origin, visible, pure, best object
+LK = 7                    # index/candidate, has/origin, visible, pure, best object; closest with an
+                          # impure predicate: its place in the snapshot (fe), the snapshot's length
 MAX_CALLS = 8             # creates within lets within creates
 CS = 4                    # a call frame: return pc, me, binder base, the created object
 BINDER_BLOCK = 2 * MAX_BINDERS   # binder slots a call's programs get to themselves
@@ -479,6 +480,22 @@ def _next_candidate(w, origin, start, bd, visible, pure):
                 continue
             return o, 0.0
     return -1, 0.0
+
+
+@inline_kernel
+def _next_listed(w, origin, fe, row, start, count, visible):
+    """closest with an impure predicate: the next object of the loop's
+    snapshot (fe[row, :count], the live objects when it started, as
+    dsl.compiler._closest_p's `list(rt.objects())`) from place `start` to
+    test, and its place; (-1, count) at the end."""
+    for k in range(start, count):
+        o = fe[row, k]
+        if o == origin or w.I[IHOLD, o] >= 0:
+            continue
+        if visible and not sees(w, origin, o):
+            continue
+        return o, k
+    return -1, count
 
 
 # --- the interpreter ---------------------------------------------------------------------------
@@ -795,15 +812,27 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
                 pc = code[pc + 3]
                 continue
             pure = code[pc + 2] != 0
-            o, dd = _next_candidate(w, origin, 0, CLOSEST_START, visible, pure)
+            if ld + 1 == MAX_LOOPS:
+                raise ValueError("loops nested too deep (lets within creates)")
+            at = 0
+            count = 0
+            if pure:
+                o, dd = _next_candidate(w, origin, 0, CLOSEST_START, visible, pure)
+            else:               # the objects when the loop starts (its predicate may create more)
+                for k in range(int(meta[M_N])):
+                    if w.alive[k]:
+                        fe[ld + 1, count] = k
+                        count += 1
+                o, at = _next_listed(w, origin, fe, ld + 1, 0, count, visible)
+                dd = 0.0
             if o < 0:
                 st[sp] = -1.0
                 sp += 1
                 pc = code[pc + 3]
                 continue
-            if ld + 1 == MAX_LOOPS:
-                raise ValueError("loops nested too deep (lets within creates)")
             ld += 1
+            lk[ld, 5] = at
+            lk[ld, 6] = count
             lk[ld, 1] = origin
             lk[ld, 2] = 1 if visible else 0
             lk[ld, 3] = 1 if pure else 0
@@ -826,7 +855,12 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
                 if dd < lf[ld, 0]:
                     lk[ld, 4] = o
                     lf[ld, 0] = dd
-            o, dd = _next_candidate(w, origin, o + 1, lf[ld, 0], lk[ld, 2] != 0, lk[ld, 3] != 0)
+            if lk[ld, 3] != 0:
+                o, dd = _next_candidate(w, origin, o + 1, lf[ld, 0], lk[ld, 2] != 0, True)
+            else:
+                o, at = _next_listed(w, origin, fe, ld, lk[ld, 5] + 1, lk[ld, 6], lk[ld, 2] != 0)
+                lk[ld, 5] = at
+                dd = 0.0
             if o >= 0:
                 lk[ld, 0] = o
                 lf[ld, 3] = dd
