@@ -366,7 +366,6 @@ class ProgramSet:
         self._em = _Emitter(None, "")
         self.stack = 1              # the most stack slots one program uses
         self.binders = 0            # the most binder levels one program uses
-        self.types: dict[int, Type] = {}
         self.code = np.zeros(0, dtype=np.int32)
         self.consts = np.zeros(0)
 
@@ -381,9 +380,8 @@ class ProgramSet:
     def add(self, node: Node, env: Env, *, expected: Type | None = None, origin: str = "program") -> int:
         """Link one program (its value left on the stack, then HALT); its entry."""
         at = len(self._em.code)
-        em, t = self._one(node, env, expected, origin)
+        em, _ = self._one(node, env, expected, origin)
         em.op("HALT")
-        self.types[at] = t
         return at
 
     def stores(self, items, env: Env, *, ret: bool = False, then: Node | None = None,
@@ -398,8 +396,7 @@ class ProgramSet:
             em, t = self._one(node, env, typ, origin)
             em.op("STORE", slot, WIDTH[t], pops=WIDTH[t])
         if then is not None:
-            em, t = self._one(then, env, expected, origin)
-            self.types[at] = t
+            self._one(then, env, expected, origin)
         self._em.depth = 0
         self._em.op("RET" if ret else "HALT")
         return at

@@ -22,11 +22,12 @@ import time
 
 import numpy as np
 
-from beyond_grid.engine import Episode, Game, State
+from beyond_grid.engine import Game, State
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
+from beyond_grid.native.frame import player_count
 from beyond_grid.native.programs import link_programs
-from beyond_grid.native.state import SC_SCORE, native_state, storage_types, store, template_table
+from beyond_grid.native.state import M_N, SC_SCORE, native_state, storage_types, store, template_table
 from dsl.bytecode import Program, compile_bytecode
 from dsl.types import Type
 
@@ -55,7 +56,6 @@ def ensure_compiled(announce: bool = True) -> float:
 
 class NativeGame(Game):
     """A game whose episodes run in the native engine."""
-    engine = "native"
 
     def __init__(self, spec, level=None):
         ensure_compiled()        # once per process, before a search forks its workers
@@ -68,7 +68,6 @@ class NativeGame(Game):
             for sl in t.object_slots:
                 self.oslots[t.index, sl] = True
         self._bytecode: dict = {}
-        self._scratch = _vm.Scratch(self.programs.stack, 64)
         self._pairs = np.zeros((1, 2), dtype=np.int64)
 
     def _program(self, fn) -> Program:
@@ -85,11 +84,6 @@ class NativeGame(Game):
         if self._pairs.shape[0] < capacity * (capacity - 1) // 2 + 1:
             self._pairs = np.zeros((capacity * (capacity - 1) // 2 + 1, 2), dtype=np.int64)
         return self._pairs
-
-    def scratch(self, stack: int, capacity: int) -> _vm.Scratch:
-        if not self._scratch.fits(stack, capacity):
-            self._scratch = _vm.Scratch(max(stack, self._scratch.stack), max(capacity, self._scratch.capacity))
-        return self._scratch
 
     def episode(self, seed: int, policy=None, trace=None, frames: int | None = None,
                 state: State | None = None, scripts=None):
@@ -126,7 +120,7 @@ class NativeEpisode:
             st = self._state
             w = native_state(g, st, g.tt, lets=g.programs.lets)
             prog = self._program or _HALT
-            sc = g.scratch(max(g.programs.stack, prog.stack), st.capacity)
+            sc = _vm.scratch_for(max(g.programs.stack, prog.stack), st.capacity)
             gp = g.programs
             self._L = _loop.Loop(gp.code, gp.consts, gp.entry, gp.game_frame, prog.code, prog.consts,
                                  self._program is not None, g.player_index, g.uses_physics, g.oslots,
@@ -168,8 +162,6 @@ class NativeEpisode:
         return float(w.sc[SC_SCORE] - before)
 
     def _players(self, w) -> int:
-        from beyond_grid.native.frame import player_count
-        from beyond_grid.native.state import M_N
         return int(player_count(w.I, w.alive, int(w.meta[M_N]), self.game.player_index))
 
     def run(self, stop=None, jump: bool = True) -> float:
@@ -197,10 +189,6 @@ class NativeEpisode:
         e = NativeEpisode(self.game, self.state.copy(), self._fn, self._program, self.frames_limit)
         e._done = self._done
         return e
-
-    def reference(self) -> Episode:
-        """The same episode from here in the reference engine (a copy)."""
-        return Episode(self.game, self.state.copy(), self._fn, None, self.frames_limit)
 
 
 __all__ = ["NativeEpisode", "NativeGame", "ensure_compiled"]

@@ -66,6 +66,8 @@ from numba import njit
 
 from beyond_grid import state as _state
 from beyond_grid.native import cache_depends_on, geometry
+from beyond_grid.native import frame as NF
+from beyond_grid.native import rng as R
 
 # the rows of F and I the kernels read: State._f's and State._i's order (checked)
 FX, FY, FHX, FHY = 0, 1, 3, 4
@@ -292,8 +294,6 @@ def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | N
     entries of the game's linked programs (`beyond_grid.native.programs`).
     The generator, the score and the queued destroys are copies (`store`
     writes them back), the storage encoded (`decode_storage`)."""
-    from beyond_grid.native import frame as NF
-    from beyond_grid.native import rng as R
     sto = encode_storage(game, state)
     world = state.world
     solid, ring, redge, rstart, rlist, rgeo = static_tables(game, world)
@@ -331,7 +331,6 @@ def store(game, state, w: NativeState) -> None:
     """What the native kernels changed, written back into `state`: storage,
     the generator, the score, the queued destroys, n (the arrays F, I,
     alive, surface and contact are the state's own)."""
-    from beyond_grid.native import rng as R
     state.n = int(w.meta[M_N])
     decode_storage(game, state, w.sto)
     state.rng = R.to_pcg(w.rng)
