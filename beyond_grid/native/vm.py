@@ -763,8 +763,7 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
             st[sp - 1] = v
         # ---- loops
         elif op == MD_INIT:
-            if ld + 1 == MAX_LOOPS:
-                raise ValueError("loops nested too deep (lets within creates)")
+            _room_for_a_loop(ld)
             ld += 1
             hx = F[FHX, me]
             hy = F[FHY, me]
@@ -812,8 +811,7 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
                 pc = code[pc + 3]
                 continue
             pure = code[pc + 2] != 0
-            if ld + 1 == MAX_LOOPS:
-                raise ValueError("loops nested too deep (lets within creates)")
+            _room_for_a_loop(ld)
             at = 0
             count = 0
             if pure:
@@ -877,8 +875,7 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
             if not c > 0.0:
                 pc = code[pc + 1]
                 continue
-            if ld + 1 == MAX_LOOPS:
-                raise ValueError("loops nested too deep (lets within creates)")
+            _room_for_a_loop(ld)
             ld += 1
             lf[ld, 0] = c
         elif op == FOR_NEXT:
@@ -892,8 +889,7 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
             sp -= 1
             t = int(st[sp])
             c = 0
-            if ld + 1 == MAX_LOOPS:
-                raise ValueError("loops nested too deep (lets within creates)")
+            _room_for_a_loop(ld)
             if 0 <= t < tt.shape[0]:
                 for o in range(int(meta[M_N])):
                     if w.alive[o] and I[ITPL, o] == t:
@@ -1041,6 +1037,14 @@ def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
         else:
             raise ValueError("bad opcode")
         pc += 1 + _NOPS[op]
+
+
+@inline_kernel
+def _room_for_a_loop(ld):
+    """A loop may start at depth ld + 1 (the compiler bounds one program's
+    nesting; lets called by creates add theirs on top)."""
+    if ld + 1 == MAX_LOOPS:
+        raise ValueError("loops nested too deep (lets within creates)")
 
 
 @inline_kernel
