@@ -68,6 +68,16 @@ def differences(game, a, b) -> list[str]:
     return out
 
 
+def run_native(game, gp, s, pc, me, binders) -> vm.Scratch:
+    """Run the linked program at `pc` natively on `s` (changed in place, as
+    the reference's Sim changes its state); the scratch holding its value."""
+    w = native_state(game, s, lets=gp.lets)
+    sc = vm.scratch_for(gp.stack, s.capacity)
+    sc.run(gp.code, gp.consts, w, pc, me, binders)
+    store(game, s, w)
+    return sc
+
+
 @functools.cache
 def recorded(name: str, states: int, stride: int):
     game = load_game(name, engine="pybullet")      # the reference records the states
@@ -111,10 +121,7 @@ def check(name: str, states: int, stride: int, others: int):
         with np.errstate(all="ignore"):
             want = py(sim, me, binders)
         sim.flush()
-        w = native_state(game, b, lets=gp.lets)
-        sc = vm.scratch_for(gp.stack, b.capacity)
-        sc.run(gp.code, gp.consts, w, pc, me, binders)
-        store(game, b, w)
+        sc = run_native(game, gp, b, pc, me, binders)
         diff = differences(game, a, b)
         if label.endswith("script") and not diff:
             got = vm.decode(Type.ACTION, sc.st)
@@ -210,10 +217,7 @@ def test_closest_whose_predicate_creates_scans_the_objects_it_started_with():
             sim = Sim(game, a)
             want = dsl.compile_expr(node, env)(sim, me, ())
             sim.flush()
-            w = native_state(game, b, lets=gp.lets)
-            sc = vm.scratch_for(gp.stack, b.capacity)
-            sc.run(gp.code, gp.consts, w, pc, me, ())
-            store(game, b, w)
+            sc = run_native(game, gp, b, pc, me, ())
             assert differences(game, a, b) == [] and int(sc.st[0]) == want, (dsl.to_text(node), want, sc.st[0])
             grew += a.n > s.n
     assert grew > 0
