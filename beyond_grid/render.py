@@ -14,6 +14,7 @@ its own colour.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from PIL import Image, ImageColor, ImageDraw, ImageFont
@@ -62,20 +63,29 @@ class Painter:
         return img
 
     def draw(self, state) -> Image.Image:
+        img, d = self._scene(state)
+        self._banner(d, state, f"t {state.frame / FPS:5.1f}s")
+        return img
+
+    def _scene(self, state, paths: Sequence = ()) -> tuple[Image.Image, ImageDraw.ImageDraw]:
+        """The level, its changed tiles, `paths` ((template, points): drawn
+        faint, under the objects) and the objects not held."""
         img = self._background.copy()
         d = ImageDraw.Draw(img)
-        solid = self.level.solid
-        surface = state.surface
-        for i, j in zip(*((surface == "E") & ~solid).nonzero()):
+        for i, j in zip(*((state.surface == "E") & ~self.level.solid).nonzero()):
             self._cell(d, int(i), int(j), CHANGED)
+        for t, pts in paths:
+            if len(pts) > 1:
+                faint = tuple(int(c + (255 - c) * 0.55) for c in self.colours[t])
+                d.line([self.px(x, y) for x, y in pts], fill=faint, width=1)
         for o in state.objects():
-            if state.holder[o] >= 0:
-                continue
-            self._object(d, state, o)
-        secs = state.frame / FPS
-        d.text((6, 5), f"{self.spec.name}  seed {state.seed}   score {format_score(state.score)}   "
-                       f"t {secs:5.1f}s", fill=TEXT, font=self.font)
-        return img
+            if state.holder[o] < 0:
+                self._object(d, state, o)
+        return img, d
+
+    def _banner(self, d, state, end: str) -> None:
+        d.text((6, 5), f"{self.spec.name}  seed {state.seed}   score {format_score(state.score)}   {end}",
+               fill=TEXT, font=self.font)
 
     def story(self, state, path: list, others: list, marks: list, death) -> Image.Image:
         """The still picture of an episode (or of its first `state.frame`
@@ -83,18 +93,7 @@ class Painter:
         `others` the other moving objects' paths, as (template, points);
         `marks` (x, y, change) where the score changed; `death` (x, y,
         frame) where the policy's object died, or None."""
-        img = self._background.copy()
-        d = ImageDraw.Draw(img)
-        solid = self.level.solid
-        for i, j in zip(*((state.surface == "E") & ~solid).nonzero()):
-            self._cell(d, int(i), int(j), CHANGED)
-        for t, pts in others:
-            if len(pts) > 1:
-                faint = tuple(int(c + (255 - c) * 0.55) for c in self.colours[t])
-                d.line([self.px(x, y) for x, y in pts], fill=faint, width=1)
-        for o in state.objects():
-            if state.holder[o] < 0:
-                self._object(d, state, o)
+        img, d = self._scene(state, others)
         xy = [self.px(x, y) for x, y in path]
         for k in range(len(xy) - 1):
             d.line([xy[k], xy[k + 1]], fill=_time_colour(k / max(1, len(xy) - 2)), width=3)
@@ -112,9 +111,8 @@ class Painter:
             r = max(5.0, self.scale * 0.35)
             d.line([cx - r, cy - r, cx + r, cy + r], fill=DEATH, width=3)
             d.line([cx - r, cy + r, cx + r, cy - r], fill=DEATH, width=3)
-        end = f"died at {death[2] / FPS:.1f}s" if death is not None else f"t {state.frame / FPS:.1f}s"
-        d.text((6, 5), f"{self.spec.name}  seed {state.seed}   score {format_score(state.score)}   {end}",
-               fill=TEXT, font=self.font)
+        self._banner(d, state, f"died at {death[2] / FPS:.1f}s" if death is not None
+                     else f"t {state.frame / FPS:.1f}s")
         return img
 
     def _object(self, d, state, o: int):
