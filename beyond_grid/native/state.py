@@ -42,7 +42,7 @@ State); the rest is built (storage encoded) or static per level (cached).
                                   of State.rng's: `store` writes it back)
     sc     float64 (SC,)          SC_SCORE: the score (State.score)
     cnt    int64   (CNT,)         C_PEND: how many destroys are queued in pend
-    pend   int64   (P,)           the queued destroys (State.pending), in order
+    pend   int64   (CAP,)         the queued destroys (State.pending), in order, each once
     contact bool   (CAP, CAP)     State.contact's buffer
     ft     float64 (T, NCOL)      `frame.frame_table` (what create and position read)
     lsolid bool    (H, W)         the level's solid tiles (create's random tile)
@@ -311,8 +311,8 @@ def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | N
     meta[M_WOY] = solid.shape[0] / 2.0
     surf = np.ascontiguousarray(state.surface).view(np.uint32)
     cap = state.capacity
-    pend = np.zeros(8 * cap + 64, dtype=np.int64)
-    queued = list(state.pending)
+    pend = np.zeros(cap, dtype=np.int64)        # each object queued once (vm._queue)
+    queued = list(dict.fromkeys(state.pending))
     pend[:len(queued)] = queued
     cnt = np.zeros(CNT, dtype=np.int64)
     cnt[C_PEND] = len(queued)
