@@ -96,9 +96,9 @@ PARTS = ("act", "physics", "contacts", "follow", "destroys")
 # --- the native loops (no dispatch per call) -----------------------------------------------------
 
 @njit
-def _nb_act(Fs, Is, As, ns, ft, grid, any_solid, hw, hh, os_, bnf, ax, ay):
+def _nb_act(Fs, Is, As, ns, ft, grid, any_solid, hw, hh, os_, bnf, ax, ay, ob, hits):
     for k in range(Fs.shape[0]):
-        NF.act(Fs[k], Is[k], As[k], ns[k], ft, grid, any_solid, hw, hh, os_[k], bnf[k], ax[k], ay[k])
+        NF.act(Fs[k], Is[k], As[k], ns[k], ft, grid, any_solid, hw, hh, os_[k], bnf[k], ax[k], ay[k], ob, hits)
     return 0
 
 
@@ -133,10 +133,10 @@ def _nb_destroys(Is, As, Cs, ns, P, plen, STO, oslots):
 
 
 @njit
-def _nb_act_floor(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, reps):
+def _nb_act_floor(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, reps, ob, hits):
     for _ in range(reps):
-        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, 0.0, 0.0)
-        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, -bnf, 0.0, 0.0)
+        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, bnf, 0.0, 0.0, ob, hits)
+        NF.act(F, I, alive, n, ft, grid, any_solid, hw, hh, o, -bnf, 0.0, 0.0, ob, hits)
     return F[NF.FX, o]
 
 
@@ -258,6 +258,8 @@ class Part:
         reps = max(1, math.ceil(min_calls / max(1, len(records))))
         self.records = (records * reps) if records else []
         self.n = len(self.records)
+        cap = max((len(self.state(r).alive) for r in self.records), default=1)
+        self.move_scratch = NF.move_scratch(cap, statics.solid)
 
     def state(self, rec):
         return rec[0] if self.name == "act" else rec
@@ -304,7 +306,7 @@ class Part:
             if self.name == "act":
                 _st, o, _t, (bnf, _use, ax, ay) = rec
                 out.append((F, I, alive, n, S.ft, S.grid, S.any_solid, S.half_w, S.half_h, o, int(bnf),
-                            float(ax), float(ay)))
+                            float(ax), float(ay), *self.move_scratch))
             elif self.name == "physics":
                 out.append((F, I, alive, n, S.ft, S.half_w, S.half_h))
             elif self.name == "contacts":
@@ -352,7 +354,7 @@ class Part:
         if name == "act":
             return (Fs, Is, As, ns, S.ft, S.grid, S.any_solid, S.half_w, S.half_h,
                     np.array([a[9] for a in py], dtype=np.int64), np.array([a[10] for a in py], dtype=np.int64),
-                    np.array([a[11] for a in py]), np.array([a[12] for a in py]))
+                    np.array([a[11] for a in py]), np.array([a[12] for a in py]), *self.move_scratch)
         if name == "physics":
             return Fs, Is, As, ns, S.ft, S.half_w, S.half_h
         return Fs, Is, As, ns, S.ft
@@ -542,12 +544,13 @@ def floors_us(repeats: int = 5, n: int = 2000) -> tuple[float, float, float]:
         best = min(best, time.perf_counter() - t)
     out = [best / n * 1e6]
     reps = 50 * n
+    scratch = NF.move_scratch(len(alive), grid[0])
     for bnf in (0, 1):
-        _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, 2)
+        _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, 2, *scratch)
         best = math.inf
         for _ in range(repeats):
             t = time.perf_counter()
-            _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, reps)
+            _nb_act_floor(F, I, alive, 2, ft, grid, False, 4.5, 4.5, 0, bnf, reps, *scratch)
             best = min(best, time.perf_counter() - t)
         out.append(best / (2 * reps) * 1e6)
     return out[0], out[1], out[2]

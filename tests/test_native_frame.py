@@ -173,7 +173,7 @@ class Checker:
             bnf, _use, ax, ay = rec["action"]
             F, I, alive = pre.F.copy(), pre.I.copy(), pre.alive.copy()
             NF.act(F, I, alive, pre.n, S.ft, S.grid, S.any_solid, S.half_w, S.half_h, o, int(bnf),
-                   float(ax), float(ay))
+                   float(ax), float(ay), *NF.move_scratch(len(alive), S.solid))
             self.counts["act"] += 1
             self.counts["move"] += bnf != 0
             if bnf:
@@ -628,8 +628,8 @@ def _ulp(a, idx) -> None:
 
 
 def _wrong_act(real):
-    def act(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay):
-        real(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay)
+    def act(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay, ob, hits):
+        real(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay, ob, hits)
         if bnf:
             _ulp(F, (NF.FX, o))            # a step one ulp off
     return act

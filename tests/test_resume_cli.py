@@ -1,7 +1,8 @@
 """`beyond-grid search --resume` on a real game, and a worker killed under
-the CLI: MouseCats to size 7 on 3 seeds, interrupted by SIGINT or SIGKILL
-mid-search and resumed from its folder, or with one worker process killed,
-ends with the uninterrupted search's best, discoveries, best per length and
+the CLI: MouseCats to size 13 on 3 seeds (2,749 tests: smaller searches
+ended before the signal came, once the native engine got fast),
+interrupted by SIGINT or SIGKILL mid-search and resumed from its folder,
+or with one worker process killed, ends with the uninterrupted search's best, discoveries, best per length and
 test count; history.jsonl is appended to."""
 import json
 import os
@@ -15,7 +16,8 @@ import pytest
 
 CLI = [sys.executable, "-m", "beyond_grid_cli"]
 ROOT = Path(__file__).resolve().parents[1]
-ARGS = ["search", "MouseCats", "--max-size", "7", "--seeds", "3", "--workers", "2", "--no-heldout",
+MAX_SIZE = "13"
+ARGS = ["search", "MouseCats", "--max-size", MAX_SIZE, "--seeds", "3", "--workers", "2", "--no-heldout",
         "--no-pictures", "--snapshot-every", "1"]
 
 pytestmark = pytest.mark.slow
@@ -109,7 +111,7 @@ def test_resume_with_other_options_or_nothing_to_resume_is_one_line(tmp_path, wh
     wait_for_bests(out, 1, proc)
     proc.send_signal(signal.SIGINT)
     finish(proc)
-    other = [a if a != "7" else "6" for a in ARGS]
+    other = [a if a != MAX_SIZE else "6" for a in ARGS]
     r = subprocess.run(CLI + other + ["--out", str(out), "--resume"], cwd=ROOT, capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "max_size" in r.stderr, r.stderr

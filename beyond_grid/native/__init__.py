@@ -38,6 +38,19 @@ if _DIR is not None:
         numba.config.CACHE_DIR = _DIR  # type: ignore[attr-defined]
 
 
+def free_kernel(**options):
+    """numba's `njit` as this package's kernels take it: cached on disk, no
+    GIL, IEEE arithmetic (no fastmath), and without numba's reference
+    counting (`_nrt=False`): with it, every array a kernel touches or
+    passes on costs atomic increments and decrements, which were a third
+    of a native frame. Such a kernel must not allocate (numba refuses to
+    compile it from a cold cache otherwise: check an edit with
+    NUMBA_CACHE_DIR=$(mktemp -d)); the caller hands it scratch arrays."""
+    from numba import njit
+    opts: dict = {"cache": True, "nogil": True, "_nrt": False, **options}
+    return njit(**opts)
+
+
 # module name -> the source hashes its kernels are keyed on (so a module
 # depending on it is keyed on them too: the keys are transitive)
 _STAMPS: dict[str, dict[str, bytes]] = {}

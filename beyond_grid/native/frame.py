@@ -67,11 +67,14 @@ import numpy as np
 from numba import njit
 
 from beyond_grid import movement as mv
-from beyond_grid.native import cache_depends_on
+from beyond_grid.native import cache_depends_on, free_kernel
 from beyond_grid.native import geometry as G
 from beyond_grid.native import rng as R
 
 NONE = -1
+# the kernels the frame loop calls allocate nothing and run without numba's
+# reference counting (free_kernel: its atomic increments cost more than most of them)
+_free = free_kernel()
 FX, FY, FZ, FHX, FHY, FVX, FVY, FVZ, FHP = range(9)      # rows of F (State._f's order)
 ITPL, ISTUN, IHOLD, IEQ = range(4)                        # rows of I (State._i's order)
 # frame_table's columns
@@ -142,7 +145,7 @@ def statics(game, world: G.NativeWorld) -> FrameStatics:
 
 # --- turning (movement.turn_toward) --------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def unit(tx, ty):
     """movement.unit: IEEE division's infinities / NaN where the length is 0."""
     n = math.sqrt(tx * tx + ty * ty)
@@ -153,7 +156,7 @@ def unit(tx, ty):
     return ux, uy
 
 
-@njit(cache=True, nogil=True)
+@_free
 def turn_toward(hx, hy, tx, ty, cos_a, sin_a):
     """movement.turn_toward (VH.Clamped)."""
     ux, uy = unit(tx, ty)
@@ -175,7 +178,7 @@ def turn_toward(hx, hy, tx, ty, cos_a, sin_a):
 
 # --- the object's turn ----------------------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def stun_tick(I, o):
     """Sim.step's stun rule: True when o acts this frame; a stunned o counts down instead."""
     k = I[ISTUN, o]
@@ -185,11 +188,13 @@ def stun_tick(I, o):
     return True
 
 
-@njit(cache=True, nogil=True)
-def move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, dx, dy):
+@_free
+def move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, dx, dy, ob, hits):
     """Sim._move: o's step (dx, dy) against the arena, the solid tiles (when
     within the step of them) and every non-passable object but o and what o
-    holds, whose centres are within the reach prefilter, in index order."""
+    holds, whose centres are within the reach prefilter, in index order.
+    ob (5, capacity) and hits (geometry.move_rows rows): the caller's scratch
+    (move_scratch)."""
     px = F[FX, o]
     py = F[FY, o]
     t = I[ITPL, o]
@@ -198,9 +203,15 @@ def move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, dx, dy):
     m = 0
     for j in range(n):
         if alive[j] and ft[I[ITPL, j], TPASS] == 0.0:
+            tj = I[ITPL, j]
             ex = F[FX, j] - px
             ey = F[FY, j] - py
-            if ex * ex + ey * ey < ft[I[ITPL, j], TLIM2] and j != o and j != eq:
+            if ex * ex + ey * ey < ft[tj, TLIM2] and j != o and j != eq:
+                ob[0, m] = ft[tj, TBOX]
+                ob[1, m] = F[FX, j]
+                ob[2, m] = F[FY, j]
+                ob[3, m] = ft[tj, TOA]
+                ob[4, m] = ft[tj, TOB]
                 m += 1
     tiles = any_solid and G.clearance(grid, px, py) - r <= ft[t, TTILE]
     if m == 0 and not tiles:
@@ -212,31 +223,19 @@ def move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, dx, dy):
             F[FX, o] = nx_
             F[FY, o] = ny_
             return
-    obox = np.empty(m, np.bool_)
-    oxs = np.empty(m)
-    oys = np.empty(m)
-    oas = np.empty(m)
-    obs = np.empty(m)
-    q = 0
-    for j in range(n):
-        if alive[j] and ft[I[ITPL, j], TPASS] == 0.0:
-            tj = I[ITPL, j]
-            ex = F[FX, j] - px
-            ey = F[FY, j] - py
-            if ex * ex + ey * ey < ft[tj, TLIM2] and j != o and j != eq:
-                obox[q] = ft[tj, TBOX] != 0.0
-                oxs[q] = F[FX, j]
-                oys[q] = F[FY, j]
-                oas[q] = ft[tj, TOA]
-                obs[q] = ft[tj, TOB]
-                q += 1
-    x, y = G.move(grid, tiles, px, py, dx, dy, r, half_w, half_h, obox, oxs, oys, oas, obs)
+    x, y = G.move_into(grid, tiles, px, py, dx, dy, r, half_w, half_h, ob, m, hits)
     F[FX, o] = x
     F[FY, o] = y
 
 
-@njit(cache=True, nogil=True)
-def act(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay):
+def move_scratch(capacity: int, solid: np.ndarray) -> tuple:
+    """(ob, hits): the arrays `act` moves with, for states of `capacity`
+    objects on a level whose solid grid is `solid`."""
+    return np.zeros((5, max(1, capacity))), np.zeros((G.move_rows(solid, capacity), 3))
+
+
+@_free
+def act(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay, ob, hits):
     """Sim._act after the program: turn toward (ax, ay) when it is nonzero,
     then bnf 1 / -1 steps along / against the new heading. (`use` is the
     caller's: onUse is DSL.)"""
@@ -250,14 +249,14 @@ def act(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, bnf, ax, ay):
         hy = F[FHY, o]
     step = ft[t, TSTEP]
     if bnf == 1:
-        move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, step * hx, step * hy)
+        move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, step * hx, step * hy, ob, hits)
     elif bnf == -1:
-        move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, -step * hx, -step * hy)
+        move_object(F, I, alive, n, ft, grid, any_solid, half_w, half_h, o, -step * hx, -step * hy, ob, hits)
 
 
 # --- the passes after the objects' turns ------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def physics(F, I, alive, n, ft, half_w, half_h):
     """Sim._physics: every object that moves or is off the ground."""
     for o in range(n):
@@ -315,7 +314,7 @@ def physics(F, I, alive, n, ft, half_w, half_h):
         F[FVZ, o] = az
 
 
-@njit(cache=True, nogil=True)
+@_free
 def body_gap(F, I, ft, a, b):
     """Sim.body_gap: the gap between two bodies (discs and boxes)."""
     A = I[ITPL, a]
@@ -371,7 +370,7 @@ def contacts(F, I, alive, contact, n, ft):
     return pairs[:m].copy()
 
 
-@njit(cache=True, nogil=True)
+@_free
 def contacts_into(F, I, alive, contact, n, ft, pairs):
     """`contacts` into a caller's buffer (at least n (n - 1) / 2 rows: each
     pair starts once); how many pairs. Allocates nothing (the native frame
@@ -420,7 +419,7 @@ def contacts_into(F, I, alive, contact, n, ft, pairs):
     return m
 
 
-@njit(cache=True, nogil=True)
+@_free
 def follow(F, I, alive, n, ft):
     """Sim._follow: every held item at its holder's place, 0.1 below the top."""
     for h in range(n):
@@ -437,7 +436,7 @@ def follow(F, I, alive, n, ft):
                 F[FVZ, it] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@_free
 def destroys(I, alive, contact, n, pending, sto, oslots):
     """Sim._destroys: each queued object, in order (a repeat or a free slot
     is skipped): its slot freed, its storage row zeroed (the reference's
@@ -471,7 +470,7 @@ def destroys(I, alive, contact, n, pending, sto, oslots):
     return n
 
 
-@njit(cache=True, nogil=True)
+@_free
 def player_count(I, alive, n, player):
     c = 0
     for o in range(n):
@@ -482,7 +481,7 @@ def player_count(I, alive, n, player):
 
 # --- creating (Sim.create's engine part) -----------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def tile_under(x, y, W, H):
     """level.tile_index: the flat tile under (x, y) in float32, clamped to the grid."""
     j = int(math.floor(R.f32(R.f32(x) + R.f32(0.5 * W))))
@@ -499,7 +498,7 @@ def random_tile(solid, F, alive, n, g):
     return random_tile_into(solid, F, alive, n, g, np.empty(nt, np.bool_), np.empty(nt, np.bool_))
 
 
-@njit(cache=True, nogil=True)
+@_free
 def random_tile_into(solid, F, alive, n, g, taken, seen):
     """`random_tile` with the caller's scratch (two bool arrays of at least
     H x W): it allocates nothing, so the interpreter, which runs without
@@ -553,7 +552,7 @@ def random_tile_into(solid, F, alive, n, g, taken, seen):
     return result
 
 
-@njit(cache=True, nogil=True)
+@_free
 def point_in_tile(f, W, H, sx, sy, g):
     """level.point_in_tile: x drawn before y, float32."""
     i = f // W
@@ -583,7 +582,7 @@ def create(F, I, alive, contact, n, ft, solid, g, t):
     return create_into(F, I, alive, contact, n, ft, solid, g, t, np.empty(nt, np.bool_), np.empty(nt, np.bool_))
 
 
-@njit(cache=True, nogil=True)
+@_free
 def create_into(F, I, alive, contact, n, ft, solid, g, t, taken, seen):
     """`create` with the caller's scratch for its random tile (see
     random_tile_into): allocates nothing."""
@@ -654,7 +653,7 @@ def ensure_compiled() -> None:
     g = R.new(1)
     slot, n = create(F, I, alive, contact, 0, ft, grid[0], g, 0)
     stun_tick(I, slot)
-    act(F, I, alive, n, ft, grid, True, 2.0, 2.0, slot, 1, 1.0, 0.5)
+    act(F, I, alive, n, ft, grid, True, 2.0, 2.0, slot, 1, 1.0, 0.5, *move_scratch(4, solid))
     physics(F, I, alive, n, ft, 2.0, 2.0)
     contacts(F, I, alive, contact, n, ft)
     follow(F, I, alive, n, ft)

@@ -25,9 +25,9 @@ import numpy as np
 from beyond_grid.engine import Game, State
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
-from beyond_grid.native.frame import player_count
+from beyond_grid.native.frame import move_scratch
 from beyond_grid.native.programs import link_programs
-from beyond_grid.native.state import M_N, SC_SCORE, native_state, storage_types, store, template_table
+from beyond_grid.native.state import SC_SCORE, native_state, storage_types, store, template_table
 from dsl.bytecode import Program, compile_bytecode
 from dsl.types import Type
 
@@ -68,7 +68,7 @@ class NativeGame(Game):
             for sl in t.object_slots:
                 self.oslots[t.index, sl] = True
         self._bytecode: dict = {}
-        self._pairs = np.zeros((1, 2), dtype=np.int64)
+        self._buffers: tuple | None = None
 
     def _program(self, fn) -> Program:
         prog = self._bytecode.get(fn)
@@ -79,11 +79,14 @@ class NativeGame(Game):
             prog = self._bytecode[fn] = compile_bytecode(fn.node, env, expected=Type.ACTION)
         return prog
 
-    def pairs(self, capacity: int) -> np.ndarray:
-        """The loop's buffer of contacts starting in a frame."""
-        if self._pairs.shape[0] < capacity * (capacity - 1) // 2 + 1:
-            self._pairs = np.zeros((capacity * (capacity - 1) // 2 + 1, 2), dtype=np.int64)
-        return self._pairs
+    def buffers(self, capacity: int, solid: np.ndarray) -> tuple:
+        """The loop's buffers, shared by this game's episodes (only a frame
+        uses them, and one frame runs at a time): the contacts starting in
+        a frame, a move's obstacles and hits (frame.move_scratch)."""
+        need = (capacity * (capacity - 1) // 2 + 1, capacity, solid.size)
+        if self._buffers is None or any(a < b for a, b in zip(self._buffers[0], need)):
+            self._buffers = (need, np.zeros((need[0], 2), dtype=np.int64), *move_scratch(capacity, solid))
+        return self._buffers[1:]
 
     def episode(self, seed: int, policy=None, trace=None, frames: int | None = None,
                 state: State | None = None, scripts=None):
@@ -124,7 +127,7 @@ class NativeEpisode:
             gp = g.programs
             self._L = _loop.Loop(gp.code, gp.consts, gp.entry, gp.game_frame, prog.code, prog.consts,
                                  self._program is not None, g.player_index, g.uses_physics, g.oslots,
-                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, g.pairs(st.capacity))
+                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, *g.buffers(st.capacity, w.solid))
             self._w = w
             self._still = _loop.still_for(w)
         return self._w
@@ -156,13 +159,12 @@ class NativeEpisode:
             return 0.0
         w = self._native()
         before = w.sc[SC_SCORE]
-        self._state.frame += 1
-        if _loop.step(self._L, w):
-            self._done = self._players(w) == 0
+        f = self._state.frame
+        # one frame through `play` (its only compiled copy of the frame)
+        _, done, _ = _loop.play(self._L, w, self._still, f, f + 1, False)
+        self._state.frame = f + 1
+        self._done = bool(done)
         return float(w.sc[SC_SCORE] - before)
-
-    def _players(self, w) -> int:
-        return int(player_count(w.I, w.alive, int(w.meta[M_N]), self.game.player_index))
 
     def run(self, stop=None, jump: bool = True) -> float:
         """As `Episode.run`: to the end (or frame `stop`, or until `stop(episode)`)."""

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from beyond_grid import world as _world
-from beyond_grid.native import cache_depends_on
+from beyond_grid.native import cache_depends_on, free_kernel
 from beyond_grid.world import EDGE_EPS, edge_table
 
 MAXT = 1e6
@@ -49,12 +49,15 @@ MERGE_EPS = 1e-4
 MAX_STEPS = 8
 CELL_PAD = 1e-6          # an edge is listed in every tile within this of it (>> rounding, >> EDGE_EPS)
 # Every kernel: cache=True, nogil=True; fastmath off (numba's default), no parallel.
+# Those the frame loop calls allocate nothing and run without numba's reference
+# counting (free_kernel: its atomic increments cost more than most of these kernels).
+_free = free_kernel()
 
 
 
 # --- numpy's and Python's min / max, as the reference uses them --------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def _np_min(a, b):
     """np.minimum: NaN if either is; b on a tie (so the sign of a zero is b's)."""
     if a != a:
@@ -64,7 +67,7 @@ def _np_min(a, b):
     return a if a < b else b
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _np_max(a, b):
     if a != a:
         return a
@@ -73,20 +76,20 @@ def _np_max(a, b):
     return a if a > b else b
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _py_min(a, b):
     """Python's min(a, b): a unless b < a."""
     return b if b < a else a
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _py_max(a, b):
     return b if b > a else a
 
 
 # --- rays: the exact rule ------------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def edge_fraction(edges, e, fx, fy, tx, ty):
     """The exact rule for edge e: its fraction along (fx, fy) -> (tx, ty), 1.0
     when the segment does not cross it within its extent. Bullet's
@@ -120,7 +123,7 @@ def edge_fraction(edges, e, fx, fy, tx, ty):
     return 1.0
 
 
-@njit(cache=True, nogil=True)
+@_free
 def ray_fraction(rad, ox, oy, fx, fy, tx, ty):
     """`world.exact_fractions` for one ray, by a walk over the padded grid's
     tiles (see the module notes); 1.0 when nothing is hit."""
@@ -198,7 +201,7 @@ def ray_fraction(rad, ox, oy, fx, fy, tx, ty):
 
 # --- World's analytic tests ------------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def clearance(grid, x, y):
     """World.clearance (0 for a non-finite point, where the reference raises)."""
     solid, ring, ox, oy = grid
@@ -220,7 +223,7 @@ def clearance(grid, x, y):
     return k + m
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _near_range(grid, x, y, reach):
     """World._cells_near's window: the cells (i0..i1, j0..j1) within Chebyshev
     reach of (x, y); its solid ones, rows then columns, are the cells near."""
@@ -235,7 +238,7 @@ def _near_range(grid, x, y, reach):
     return i0, i1, j0, j1
 
 
-@njit(cache=True, nogil=True)
+@_free
 def inside(grid, x, y, r, tol):
     """World.inside."""
     solid = grid[0]
@@ -250,7 +253,7 @@ def inside(grid, x, y, r, tol):
     return False
 
 
-@njit(cache=True, nogil=True)
+@_free
 def bound_hit(px, py, ux, uy, r, half_w, half_h):
     """movement.bound_hit."""
     lo_x = -half_w + r
@@ -275,7 +278,7 @@ def bound_hit(px, py, ux, uy, r, half_w, half_h):
     return t
 
 
-@njit(cache=True, nogil=True)
+@_free
 def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     """movement.ray_circle."""
     mx = px - qx
@@ -292,7 +295,7 @@ def ray_circle(px, py, ux, uy, r, qx, qy, rq):
     return -1.0 if t < 0.0 else t
 
 
-@njit(cache=True, nogil=True)
+@_free
 def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     """movement.ray_box."""
     ax = hx + r
@@ -324,7 +327,7 @@ def ray_box(px, py, ux, uy, r, cx, cy, hx, hy):
     return t_enter if t_enter > 0.0 else 0.0
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _near_pass(grid, px, py, ux, uy, r):
     """World._near_pass over World._cells_near(px, py, r + 0.1 + 1e-9):
     (found, best), cells in order, strict <. Walks the grid in place (no
@@ -343,7 +346,7 @@ def _near_pass(grid, px, py, ux, uy, r):
     return found, best
 
 
-@njit(cache=True, nogil=True)
+@_free
 def _near_pass_many1(grid, px, py, U, V, r):
     """One ray of World._near_pass_many (numpy's semantics) over the same
     cells as `_near_pass`: inf when no cell counts."""
@@ -380,7 +383,7 @@ def _near_pass_many1(grid, px, py, U, V, r):
     return best
 
 
-@njit(cache=True, nogil=True)
+@_free
 def sweep(grid, rad, x, y, ux, uy, r, limit):
     """World.sweep."""
     solid, ring, ox, oy = grid
@@ -467,7 +470,7 @@ def sweep_many(grid, rad, x, y, ux, uy, r, limit):
 
 # --- moves ---------------------------------------------------------------------------------
 
-@njit(cache=True, nogil=True)
+@_free
 def _normalize(x, y):
     n = math.sqrt(x * x + y * y)
     if n == 0.0:
@@ -475,7 +478,7 @@ def _normalize(x, y):
     return x / n, y / n
 
 
-@njit(cache=True, nogil=True)
+@_free
 def sweep_circle_aabb(px, py, dx, dy, r, cx, cy, hx, hy):
     """movement.sweep_circle_aabb: (hit, t, nx, ny)."""
     minx = cx - hx - r
@@ -526,15 +529,16 @@ def sweep_circle_aabb(px, py, dx, dy, r, cx, cy, hx, hy):
     return True, t, nx, ny
 
 
-@njit(cache=True, nogil=True)
-def move_hits(grid, x, y, dx, dy, r):
-    """World.move_hits: an (k, 3) array of (t, nx, ny), rows up then columns right."""
+@_free
+def move_hits_into(grid, x, y, dx, dy, r, out, start):
+    """World.move_hits into out[start:] (rows (t, nx, ny), up then right);
+    how many. `out` has room for a row per tile of the grid past `start`
+    (move_rows), so no move can overflow it."""
     solid, ring, ox, oy = grid
     H, W = solid.shape
-    empty = np.empty((0, 3))
     L = math.sqrt(dx * dx + dy * dy)
     if clearance(grid, x, y) - r > L + 1e-9:
-        return empty
+        return 0
     e = r + 0.5
     x1 = x + dx
     y1 = y + dy
@@ -542,10 +546,7 @@ def move_hits(grid, x, y, dx, dy, r):
     j1 = min(int(math.floor((x if x > x1 else x1) + e + ox)), W - 1)
     i0 = max(int(math.floor((y if y < y1 else y1) - e + oy)), 0)
     i1 = min(int(math.floor((y if y > y1 else y1) + e + oy)), H - 1)
-    if j1 < j0 or i1 < i0:
-        return empty
-    out = np.empty(((i1 - i0 + 1) * (j1 - j0 + 1), 3))
-    n = 0
+    n = start
     for i in range(i0, i1 + 1):
         cy = (i + 0.5) - oy
         for j in range(j0, j1 + 1):
@@ -556,10 +557,17 @@ def move_hits(grid, x, y, dx, dy, r):
                     out[n, 1] = nx
                     out[n, 2] = ny
                     n += 1
-    return out[:n]
+    return n - start
 
 
 @njit(cache=True, nogil=True)
+def move_hits(grid, x, y, dx, dy, r):
+    """World.move_hits: an (k, 3) array of (t, nx, ny), rows up then columns right."""
+    out = np.empty((grid[0].size, 3))
+    return out[:move_hits_into(grid, x, y, dx, dy, r, out, 0)].copy()
+
+
+@_free
 def sweep_circle_circle(px, py, dx, dy, r0, qx, qy, r1):
     """movement.sweep_circle_circle: (hit, t, nx, ny)."""
     mx = px - qx
@@ -586,7 +594,7 @@ def sweep_circle_circle(px, py, dx, dy, r0, qx, qy, r1):
     return True, t0, nx, ny
 
 
-@njit(cache=True, nogil=True)
+@_free
 def sweep_circle_rounded_rect(px, py, dx, dy, r, cx, cy, hx, hy):
     """movement.sweep_circle_rounded_rect: (hit, t, nx, ny)."""
     cr = 0.2 * _py_min(hx, hy)
@@ -606,11 +614,32 @@ def sweep_circle_rounded_rect(px, py, dx, dy, r, cx, cy, hx, hy):
     return sweep_circle_circle(px, py, dx, dy, r, fx, fy, cr)
 
 
+def move_rows(solid: np.ndarray, capacity: int) -> int:
+    """The rows `move_into`'s hits need: the arena's 4 walls, an obstacle
+    per object, a tile hit per tile of the grid."""
+    return 4 + capacity + solid.size
+
+
 @njit(cache=True, nogil=True)
 def move(grid, tiles, px, py, dx, dy, r, half_w, half_h, obox, oxs, oys, oas, obs):
     """movement.move: the new centre. tiles: whether to meet the solid tiles
     (World.move_hits, as the reference's tile_hits); obstacles as arrays
     (box, x, y, a, b), in the reference's order."""
+    nob = obox.shape[0]
+    ob = np.empty((5, nob))
+    for q in range(nob):
+        ob[0, q] = 1.0 if obox[q] else 0.0
+        ob[1, q] = oxs[q]
+        ob[2, q] = oys[q]
+        ob[3, q] = oas[q]
+        ob[4, q] = obs[q]
+    return move_into(grid, tiles, px, py, dx, dy, r, half_w, half_h, ob, nob, np.empty((4 + nob + grid[0].size, 3)))
+
+
+@_free
+def move_into(grid, tiles, px, py, dx, dy, r, half_w, half_h, ob, nob, hits):
+    """`move` on the caller's arrays (it allocates nothing): obstacles
+    ob[:, :nob] (rows: box (0/1), x, y, a, b), hits with move_rows rows."""
     tx = dx
     ty = dy
     lo_x = -half_w + r
@@ -618,8 +647,6 @@ def move(grid, tiles, px, py, dx, dy, r, half_w, half_h, obox, oxs, oys, oas, ob
     lo_y = -half_h + r
     hi_y = half_h - r
     eps2 = EPS * EPS
-    nob = obox.shape[0]
-    hits = np.empty((4 + nob, 3))
     for _ in range(MAX_STEPS):
         if tx * tx + ty * ty <= eps2:
             break
@@ -653,20 +680,12 @@ def move(grid, tiles, px, py, dx, dy, r, half_w, half_h, obox, oxs, oys, oas, ob
                 hits[n, 2] = 1.0
                 n += 1
         if tiles:
-            th = move_hits(grid, px, py, tx, ty, r)
-            if th.shape[0] > 0:
-                need = n + th.shape[0] + nob
-                if need > hits.shape[0]:
-                    grown = np.empty((need, 3))
-                    grown[:n] = hits[:n]
-                    hits = grown
-                hits[n:n + th.shape[0]] = th
-                n += th.shape[0]
+            n += move_hits_into(grid, px, py, tx, ty, r, hits, n)
         for q in range(nob):
-            if obox[q]:
-                ok, t, hx, hy = sweep_circle_rounded_rect(px, py, tx, ty, r, oxs[q], oys[q], oas[q], obs[q])
+            if ob[0, q] != 0.0:
+                ok, t, hx, hy = sweep_circle_rounded_rect(px, py, tx, ty, r, ob[1, q], ob[2, q], ob[3, q], ob[4, q])
             else:
-                ok, t, hx, hy = sweep_circle_circle(px, py, tx, ty, r, oxs[q], oys[q], oas[q])
+                ok, t, hx, hy = sweep_circle_circle(px, py, tx, ty, r, ob[1, q], ob[2, q], ob[3, q])
             if ok:
                 hits[n, 0] = t
                 hits[n, 1] = hx
@@ -838,7 +857,7 @@ class NativeWorld:
 KERNELS = (edge_fraction, ray_fraction, clearance, inside, _near_range, bound_hit, ray_circle, ray_box,
            _near_pass, _near_pass_many1,
            sweep, sweep_many, _normalize, sweep_circle_aabb, move_hits, sweep_circle_circle,
-           sweep_circle_rounded_rect, move, _np_min, _np_max, _py_min, _py_max)
+           sweep_circle_rounded_rect, move, move_into, move_hits_into, _np_min, _np_max, _py_min, _py_max)
 COMPILE_ESTIMATE_S = 10       # measured cold: 6.5 s on a 2-core machine (0.2 s warm, from the cache)
 _READY = [False]
 

@@ -25,9 +25,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-from beyond_grid.native import cache_depends_on
+from beyond_grid.native import cache_depends_on, free_kernel
 from beyond_grid.native import frame as NF
 from beyond_grid.native import programs as _programs
 from beyond_grid.native import state as _nstate
@@ -35,7 +34,7 @@ from beyond_grid.native import vm as _vm
 from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_TURN, P_USE
 from beyond_grid.native.state import C_PEND, M_HALF_H, M_HALF_W, M_N, M_SOLID, M_WOX, M_WOY, SC_SCORE
 
-_kernel = njit(cache=True, nogil=True)
+_kernel = free_kernel()
 
 ITPL, ISTUN = NF.ITPL, NF.ISTUN
 TCOLL = NF.TCOLL
@@ -61,85 +60,128 @@ class Loop(NamedTuple):
     fe: np.ndarray
     cs: np.ndarray
     pairs: np.ndarray         # int64 (CAP (CAP - 1) / 2 + 1, 2): the contacts that start in a frame
+    ob: np.ndarray            # a move's obstacles and hits (frame.move_scratch)
+    hits: np.ndarray
 
 
-@_kernel
-def _run(L, w, pc, me):
-    return _vm.run(L.code, L.consts, w, pc, me, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
+# the phases of a frame, in order (`step`'s state machine)
+_GAME, _OBJECT, _TURN, _POLICY, _ACT, _CONTACTS, _A_SIDE, _B_SIDE, _END = range(9)
 
 
-@_kernel
+@free_kernel(inline="always")
 def step(L, w):
-    """One frame of `w` (its counter is the caller's); whether a destroy ran."""
+    """One frame of `w` (its counter is the caller's); whether a destroy ran.
+
+    Written as a state machine around one call of the interpreter, which
+    is inlined there (vm.interpret): each phase either picks the next
+    program to run (code, pc, me) or does the engine's part and moves on,
+    so a frame's many programs share one copy of the interpreter and
+    `play` (which inlines this) pays the interpreter's setup once."""
     F, I, alive, meta = w.F, w.I, w.alive, w.meta
     ft = w.ft
     grid = (w.solid, w.ring, meta[M_WOX], meta[M_WOY])
     any_solid = meta[M_SOLID] != 0.0
     half_w = meta[M_HALF_W]
     half_h = meta[M_HALF_H]
+    entry = L.entry
     w.cnt[C_PEND] = 0
-    if L.game_frame >= 0:
-        _run(L, w, L.game_frame, -1)
-    i = 0
-    while i < int(meta[M_N]):
-        if alive[i]:
-            t = I[ITPL, i]
-            e = L.entry[t, P_FRAME]
-            if e >= 0:
-                _run(L, w, e, i)
-            k = I[ISTUN, i]
-            if k > 0:
-                I[ISTUN, i] = k - 1
-            else:
-                if t == L.player and L.has_policy:
-                    e = L.entry[t, P_SENSORS]
-                    if e >= 0:
-                        _run(L, w, e, i)
-                    _vm.run(L.pcode, L.pconsts, w, 0, i, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
-                    acted = True
-                else:                          # its sensors and its script, in one call
-                    e = L.entry[t, P_TURN]
-                    if e >= 0:
-                        _run(L, w, e, i)
-                    acted = L.entry[t, P_SCRIPT] >= 0
+    phase = _GAME
+    i = 0                # the object whose turn it is
+    acted = False
+    q = 0                # the contact pair whose handlers run
+    npairs = 0
+    while True:
+        code = L.code
+        consts = L.consts
+        pc = -1
+        me = -1
+        while pc < 0:                       # the next program to run, or the frame's end
+            if phase == _GAME:
+                phase = _OBJECT
+                pc = L.game_frame
+            elif phase == _OBJECT:
+                if i >= int(meta[M_N]):
+                    phase = _CONTACTS
+                elif not alive[i]:
+                    i += 1
+                else:
+                    phase = _TURN
+                    pc = entry[I[ITPL, i], P_FRAME]
+                    me = i
+            elif phase == _TURN:
+                t = I[ITPL, i]
+                k = I[ISTUN, i]
+                if k > 0:                   # stunned: the turn ends here
+                    I[ISTUN, i] = k - 1
+                    i += 1
+                    phase = _OBJECT
+                elif t == L.player and L.has_policy:
+                    phase = _POLICY
+                    pc = entry[t, P_SENSORS]
+                    me = i
+                else:                       # its sensors and its script, in one block
+                    phase = _ACT
+                    acted = entry[t, P_SCRIPT] >= 0
+                    pc = entry[t, P_TURN]
+                    me = i
+            elif phase == _POLICY:
+                phase = _ACT
+                acted = True
+                code = L.pcode
+                consts = L.pconsts
+                pc = 0
+                me = i
+            elif phase == _ACT:             # the action the program just left in st[:4]
+                t = I[ITPL, i]
+                phase = _OBJECT
+                me = i
+                i += 1
                 if acted:
                     bnf = int(L.st[0])
                     use = L.st[1] != 0.0
-                    NF.act(F, I, alive, int(meta[M_N]), ft, grid, any_solid, half_w, half_h, i, bnf,
-                           L.st[2], L.st[3])
-                    if use and L.entry[t, P_USE] >= 0:
-                        _run(L, w, L.entry[t, P_USE], i)
-        i += 1
-    n = int(meta[M_N])
-    if L.physics:
-        NF.physics(F, I, alive, n, ft, half_w, half_h)
-    colliders = False
-    for o in range(n):
-        if alive[o] and ft[I[ITPL, o], TCOLL] != 0.0:
-            colliders = True
-            break
-    if colliders:
-        pairs = L.pairs
-        for q in range(NF.contacts_into(F, I, alive, w.contact, n, ft, pairs)):
-            a = pairs[q, 0]
-            b = pairs[q, 1]
-            e = L.entry[I[ITPL, a], P_COLLISION]
-            if e >= 0:
-                L.bd[0] = b
-                _run(L, w, e, a)
-            e = L.entry[I[ITPL, b], P_COLLISION]
-            if e >= 0:
-                L.bd[0] = a
-                _run(L, w, e, b)
-    n = int(meta[M_N])
-    NF.follow(F, I, alive, n, ft)
-    k = w.cnt[C_PEND]
-    if k > 0:
-        n = NF.destroys(I, alive, w.contact, n, w.pend[:k], w.sto, L.oslots)
-        meta[M_N] = n
-        w.cnt[C_PEND] = 0
-        return True
-    return False
+                    NF.act(F, I, alive, int(meta[M_N]), ft, grid, any_solid, half_w, half_h, me, bnf,
+                           L.st[2], L.st[3], L.ob, L.hits)
+                    if use:
+                        pc = entry[t, P_USE]
+            elif phase == _CONTACTS:
+                n = int(meta[M_N])
+                if L.physics:
+                    NF.physics(F, I, alive, n, ft, half_w, half_h)
+                colliders = False
+                for o in range(n):
+                    if alive[o] and ft[I[ITPL, o], TCOLL] != 0.0:
+                        colliders = True
+                        break
+                npairs = NF.contacts_into(F, I, alive, w.contact, n, ft, L.pairs) if colliders else 0
+                q = 0
+                phase = _A_SIDE
+            elif phase == _A_SIDE:          # pair q: a's handler with #0 = b
+                if q >= npairs:
+                    phase = _END
+                else:
+                    phase = _B_SIDE
+                    me = L.pairs[q, 0]
+                    pc = entry[I[ITPL, me], P_COLLISION]
+                    if pc >= 0:
+                        L.bd[0] = L.pairs[q, 1]
+            elif phase == _B_SIDE:          # then b's with #0 = a
+                phase = _A_SIDE
+                me = L.pairs[q, 1]
+                pc = entry[I[ITPL, me], P_COLLISION]
+                if pc >= 0:
+                    L.bd[0] = L.pairs[q, 0]
+                q += 1
+            else:                           # _END: held items follow, the queued destroys
+                n = int(meta[M_N])
+                NF.follow(F, I, alive, n, ft)
+                k = w.cnt[C_PEND]
+                if k > 0:
+                    n = NF.destroys(I, alive, w.contact, n, w.pend[:k], w.sto, L.oslots)
+                    meta[M_N] = n
+                    w.cnt[C_PEND] = 0
+                    return True
+                return False
+        _vm.interpret(code, consts, w, pc, me, L.st, L.bd, L.lf, L.lk, L.fe, L.cs)
 
 
 class Still(NamedTuple):

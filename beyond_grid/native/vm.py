@@ -26,12 +26,10 @@ tables (`state.grid(w)`, `state.rays(w, t)`).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
-from numba import njit
 
-from beyond_grid.native import cache_depends_on
+from beyond_grid.native import cache_depends_on, free_kernel
 from beyond_grid.native import frame as NF
 from beyond_grid.native import geometry as G
 from beyond_grid.native import rng as R
@@ -92,13 +90,11 @@ GC = math.cos(GAP_ANGLE)
 GS = math.sin(GAP_ANGLE)
 NAN = math.nan
 
-# Every function runs without numba's reference counting (_nrt=False): an
-# array argument costs two atomic operations a call otherwise, more than a
-# ray; so nothing here allocates (the caller's Scratch holds the working
-# arrays). The ray path is inlined (a NativeState argument is copied at a call).
-_KW: dict[str, Any] = {"cache": True, "_nrt": False}
-kernel = njit(**_KW)
-inline_kernel = njit(inline="always", **_KW)
+# Every function runs without numba's reference counting (free_kernel): so
+# nothing here allocates (the caller's Scratch holds the working arrays). The
+# ray path is inlined (a NativeState argument is copied at a call).
+kernel = free_kernel()
+inline_kernel = free_kernel(inline="always")
 
 _ROT_C = np.ascontiguousarray(ROT_C, dtype=np.float64)
 _ROT_S = np.ascontiguousarray(ROT_S, dtype=np.float64)
@@ -502,6 +498,17 @@ def _next_listed(w, origin, fe, row, start, count, visible):
 
 @kernel
 def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
+    """`interpret` as a call of its own (from Python, and for the tests and
+    benchmarks that run one program); the frame loop inlines `interpret`."""
+    return interpret(code, consts, w, pc, me, st, bd, lf, lk, fe, cs)
+
+
+# Inlined where it is used: entering the interpreter as a call costs about
+# 0.25 us (its prologue redoes the dispatch loop's hoisted setup), more than
+# many whole programs; inlined into the frame loop (native.loop, one call
+# site) that setup is paid once an episode.
+@inline_kernel
+def interpret(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
     """Execute `code` from `pc` for object `me` to its HALT: the value is
     left in st[:width]; returns the stack depth. Scratch, the caller's (the
     interpreter allocates nothing, so it runs without numba's reference
