@@ -22,12 +22,21 @@ import time
 
 import numpy as np
 
-from beyond_grid.engine import Game, State
+import dsl
+from beyond_grid.engine import Game, Policy, State
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
 from beyond_grid.native.frame import move_scratch
 from beyond_grid.native.programs import link_programs
-from beyond_grid.native.state import SC_SCORE, native_state, storage_types, store, template_table
+from beyond_grid.native.state import (
+    SC_SCORE,
+    copy_state,
+    native_state,
+    storage_types,
+    store,
+    store_into,
+    template_table,
+)
 from dsl.bytecode import Program, compile_bytecode
 from dsl.types import Type
 
@@ -69,8 +78,27 @@ class NativeGame(Game):
                 self.oslots[t.index, sl] = True
         self._bytecode: dict = {}
         self._buffers: tuple | None = None
+        self._starts: dict = {}
 
-    def _program(self, fn) -> Program:
+    def compile(self, program, origin: str = "policy") -> Policy:
+        """As `Game.compile`, to bytecode (a `NativePolicy`): its Python
+        function is built only if a reference path asks for it (a trace,
+        the memo), so a candidate costs a parse and a bytecode compile."""
+        if isinstance(program, Policy) or (callable(program) and not hasattr(program, "op")):
+            return super().compile(program, origin)
+        node = dsl.parse(program, origin=origin) if isinstance(program, str) else program
+        env = self.spec.player_template.env(effects=False)
+        prog = compile_bytecode(node, env, expected=Type.ACTION, origin=origin)
+        return NativePolicy(program if isinstance(program, str) else prog.text, node, origin, prog, env)
+
+    def _program(self, policy) -> Program | None:
+        """The bytecode of `policy` (a NativePolicy's own; else compiled from
+        its node, kept); None where it is a Python callable."""
+        if isinstance(policy, NativePolicy):
+            return policy.program
+        fn = self._policy(policy)
+        if getattr(fn, "node", None) is None:
+            return None
         prog = self._bytecode.get(fn)
         if prog is None:
             if len(self._bytecode) > 4096:
@@ -88,47 +116,93 @@ class NativeGame(Game):
             self._buffers = (need, np.zeros((need[0], 2), dtype=np.int64), *move_scratch(capacity, solid))
         return self._buffers[1:]
 
+    def start(self, seed: int) -> tuple:
+        """(native state, whether no player is in it) at the seed's start:
+        built once per seed from its initial state, then copied (copy_state)."""
+        got = self._starts.get(seed)
+        if got is None:
+            st = self.initial_state(seed)
+            p = self.player_index
+            w = native_state(self, st, self.tt, lets=self.programs.lets)
+            if len(self._starts) > 256:
+                self._starts.clear()
+            got = self._starts[seed] = (w, not any(st.tpl[o] == p for o in st.objects()))
+        return copy_state(got[0]), got[1]
+
     def episode(self, seed: int, policy=None, trace=None, frames: int | None = None,
                 state: State | None = None, scripts=None):
         """As `Game.episode`; native unless traced, or a program is Python."""
-        fn = self._policy(policy)
-        if trace is not None or scripts or (fn is not None and getattr(fn, "node", None) is None):
+        if trace is not None or scripts:
             return super().episode(seed, policy, trace, frames, state, scripts)
-        st = self.initial_state(seed) if state is None else state
-        return NativeEpisode(self, st, fn, None if fn is None else self._program(fn), frames)
+        prog = None if policy is None else self._program(policy)
+        if policy is not None and prog is None:
+            return super().episode(seed, policy, trace, frames, state, scripts)
+        return NativeEpisode(self, seed, state, prog, frames)
 
     def memo(self, max_mb: float = 2048.0, frames: int | None = None):
         return None
 
 
-class NativeEpisode:
-    """One rollout in the native engine (`beyond_grid.protocol.EpisodeHandle`)."""
+class NativePolicy(Policy):
+    """A policy compiled to bytecode (`program`); its Python function `fn`
+    is compiled when first read (the reference paths: traces, the memo)."""
 
-    def __init__(self, game: NativeGame, state: State, fn, program: Program | None, frames: int | None):
+    def __init__(self, text: str, node, origin: str, program: Program, env):
+        self.text, self.node, self.origin = text, node, origin
+        self.program = program
+        self._env = env
+        self._fn = None
+
+    @property  # type: ignore[override]
+    def fn(self):
+        if self._fn is None:
+            self._fn = dsl.compile_expr(self.node, self._env, expected=Type.ACTION, origin=self.origin)
+        return self._fn
+
+
+class NativeEpisode:
+    """One rollout in the native engine (`beyond_grid.protocol.EpisodeHandle`).
+    From a seed's start it plays on a copy of the game's native start state
+    and builds a Python `State` only when asked for one (`state`); from a
+    given state, on a native view of that state's own arrays."""
+
+    def __init__(self, game: NativeGame, seed: int, state: State | None, program: Program | None,
+                 frames: int | None):
         self.game = game
+        self.seed = seed
         self.frames_limit = int(game.spec.frames if frames is None else frames)
         self.jumped = 0
-        self._state = state
-        self._fn = fn
         self._program = program
-        self._w = None
         self._still = None
-        p = game.player_index
-        self._done = not any(state.tpl[o] == p for o in state.objects())
+        self._L = None
+        self._state = state
+        if state is None:
+            self._w, self._done = game.start(seed)
+            self._own = True                 # _w's arrays are its own (not a State's)
+            self._frame = 0
+        else:
+            self._w = None
+            self._own = False
+            p = game.player_index
+            self._done = not any(state.tpl[o] == p for o in state.objects())
+            self._frame = state.frame
 
     # --- the native view, built when first needed and dropped when the state is handed out
     def _native(self):
         if self._w is None:
-            g = self.game
             st = self._state
-            w = native_state(g, st, g.tt, lets=g.programs.lets)
+            self._w = native_state(self.game, st, self.game.tt, lets=self.game.programs.lets)
+            self._own = False
+            self._frame = st.frame
+        if self._L is None:
+            g = self.game
+            w = self._w
             prog = self._program or _HALT
-            sc = _vm.scratch_for(max(g.programs.stack, prog.stack), st.capacity)
+            sc = _vm.scratch_for(max(g.programs.stack, prog.stack), w.alive.shape[0])
             gp = g.programs
             self._L = _loop.Loop(gp.code, gp.consts, gp.entry, gp.game_frame, prog.code, prog.consts,
                                  self._program is not None, g.player_index, g.uses_physics, g.oslots,
-                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, *g.buffers(st.capacity, w.solid))
-            self._w = w
+                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, *g.buffers(w.alive.shape[0], w.solid))
             self._still = _loop.still_for(w)
         return self._w
 
@@ -136,22 +210,29 @@ class NativeEpisode:
     def state(self) -> State:
         """The live state, complete (the native view is rebuilt from it at
         the next frame, so a caller may change it)."""
+        if self._state is None:
+            self._state = self.game.initial_state(self.seed)
         if self._w is not None:
-            store(self.game, self._state, self._w)
+            (store_into if self._own else store)(self.game, self._state, self._w)
             self._w = None
+            self._L = None
+        self._state.frame = self._frame
         return self._state
 
     @property
     def score(self) -> float:
-        return float(self._w.sc[SC_SCORE]) if self._w is not None else self._state.score
+        if self._w is not None:
+            return float(self._w.sc[SC_SCORE])
+        assert self._state is not None        # (no native view: the state was handed out)
+        return self._state.score
 
     @property
     def frame(self) -> int:
-        return self._state.frame
+        return self._frame
 
     @property
     def done(self) -> bool:
-        return self._done or self._state.frame >= self.frames_limit
+        return self._done or self._frame >= self.frames_limit
 
     def step(self) -> float:
         """One frame (nothing once done); the frame's reward."""
@@ -159,10 +240,10 @@ class NativeEpisode:
             return 0.0
         w = self._native()
         before = w.sc[SC_SCORE]
-        f = self._state.frame
+        f = self._frame
         # one frame through `play` (its only compiled copy of the frame)
         _, done, _ = _loop.play(self._L, w, self._still, f, f + 1, False)
-        self._state.frame = f + 1
+        self._frame = f + 1
         self._done = bool(done)
         return float(w.sc[SC_SCORE] - before)
 
@@ -173,14 +254,14 @@ class NativeEpisode:
             limit = min(limit, stop)
             stop = None
         if stop is None:
-            if not self._done and self._state.frame < limit:
+            if not self._done and self._frame < limit:
                 w = self._native()
-                frame, done, skipped = _loop.play(self._L, w, self._still, self._state.frame, limit, jump)
-                self._state.frame = int(frame)
+                frame, done, skipped = _loop.play(self._L, w, self._still, self._frame, limit, jump)
+                self._frame = int(frame)
                 self._done = bool(done)
                 self.jumped += int(skipped)
             return self.score
-        while not self._done and self._state.frame < limit:
+        while not self.done and self._frame < limit:
             self.step()
             if stop(self):
                 break
@@ -188,9 +269,9 @@ class NativeEpisode:
 
     def copy(self) -> NativeEpisode:
         """An independent episode from the same point."""
-        e = NativeEpisode(self.game, self.state.copy(), self._fn, self._program, self.frames_limit)
+        e = NativeEpisode(self.game, self.seed, self.state.copy(), self._program, self.frames_limit)
         e._done = self._done
         return e
 
 
-__all__ = ["NativeEpisode", "NativeGame", "ensure_compiled"]
+__all__ = ["NativeEpisode", "NativeGame", "NativePolicy", "ensure_compiled"]

@@ -59,13 +59,12 @@ Templates of one radius share rows.
 """
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from beyond_grid import state as _state
-from beyond_grid.native import cache_depends_on, geometry
+from beyond_grid.native import cache_depends_on, free_kernel, geometry
 from beyond_grid.native import frame as NF
 from beyond_grid.native import rng as R
 
@@ -123,16 +122,13 @@ class NativeState(NamedTuple):
 
 # --- geometry's arguments from a NativeState (inlined: building a tuple of views costs nothing) ---
 
-_KW: dict[str, Any] = {"cache": True, "_nrt": False, "inline": "always"}
-
-
-@njit(**_KW)
+@free_kernel(inline="always")
 def grid(w):
     """geometry's grid: (solid, ring, ox, oy)."""
     return w.solid, w.ring, w.meta[M_WOX], w.meta[M_WOY]
 
 
-@njit(**_KW)
+@free_kernel(inline="always")
 def rays(w, t):
     """geometry's ray tables for template t's radius (geometry.radius_tables)."""
     g = w.rgeo
@@ -325,6 +321,27 @@ def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | N
                        surf, solid, ring, redge, rstart, rlist, rgeo, R.from_pcg(state.rng), sc, cnt, pend,
                        state.contact, NF.frame_table(game), lsolid, defaults_table(game, sto.shape[1]),
                        np.ascontiguousarray(lets, dtype=np.int64), np.zeros((2, lsolid.size), dtype=np.bool_))
+
+
+# what frames write (the rest are the game's and the level's tables, shared)
+MUTABLE = ("F", "I", "alive", "sto", "meta", "surf", "rng", "sc", "cnt", "pend", "contact")
+
+
+def copy_state(w: NativeState) -> NativeState:
+    """A copy of `w` to play on: its own arrays of everything a frame
+    writes (MUTABLE), the static tables shared."""
+    return w._replace(**{k: getattr(w, k).copy() for k in MUTABLE})
+
+
+def store_into(game, state, w: NativeState) -> None:
+    """`store`, for a native state with arrays of its own (copy_state):
+    its F, I, alive, contact and surface copied into the state's too."""
+    state._f[...] = w.F
+    state._i[...] = w.I
+    state.alive[...] = w.alive
+    state.contact[...] = w.contact
+    state.surface[...] = w.surf.view(state.surface.dtype).reshape(state.surface.shape)
+    store(game, state, w)
 
 
 def store(game, state, w: NativeState) -> None:
