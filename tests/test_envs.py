@@ -66,7 +66,8 @@ def test_direction_order_is_max_directions():
 
 
 def test_rays_are_raydist_in_the_32_directions():
-    env = BeyondGridEnv("Pathfinding", frames=200)
+    # the reference engine's Sim, read directly (test_envs_native: the native env's are the same)
+    env = BeyondGridEnv("Pathfinding", frames=200, engine="pybullet")
     obs, _ = env.reset(seed=4)
     for _ in range(30):
         obs, *_ = env.step(5)
@@ -80,7 +81,7 @@ def test_rays_are_raydist_in_the_32_directions():
 
 
 def test_object_sensor_features_in_the_agent_frame():
-    env = BeyondGridEnv("MouseCats", frames=200)
+    env = BeyondGridEnv("MouseCats", frames=200, engine="pybullet")      # (as above)
     obs, _ = env.reset(seed=3)
     sim, me = env.ep.sim, env._me
     k = env.obs.labels.index("cat.exists")
@@ -154,7 +155,8 @@ def test_terminated_when_the_player_is_gone_truncated_at_the_limit():
     while not (te or tr):
         _, _, te, tr, info = env.step(32)          # stand still: the cats catch it
         n += 1
-    assert te and not tr and env.ep.sim.player_count() == 0 and n < env.frames
+    st, p = env.ep.state, env.game.player_index
+    assert te and not tr and not any(st.tpl[o] == p for o in st.objects()) and n < env.frames
     env = BeyondGridEnv("Chase", frames=25)
     env.reset(seed=3)
     for _k in range(25):

@@ -41,7 +41,8 @@ except ImportError as exc:  # pragma: no cover - the rl/dev extras install it
     raise ImportError("beyond_grid.envs needs gymnasium: pip install 'beyond-grid[rl]'") from exc
 
 from beyond_grid.engine import Episode, Game
-from beyond_grid.engines import load_game
+from beyond_grid.engines import DEFAULT_ENGINE, load_game
+from beyond_grid.native.state import FHX, FHY, FX, FY
 from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP, NUM_RAYS
 from dsl.runtime import NONE, PASS
 
@@ -56,14 +57,15 @@ TRAIN_SEED_BASE = 1_000_000          # unseeded resets draw from [base, base + t
 TRAIN_SEEDS = 10_000
 CACHE_STATES = 256                   # per-seed levels/worlds/states kept per Game
 
-_GAMES: dict[str, Game] = {}
+_GAMES: dict[tuple[str, str], Game] = {}
 
 
-def get_game(name: str) -> Game:
-    """One compiled Game per game and process (shared by its envs)."""
-    g = _GAMES.get(name.lower())
+def get_game(name: str, engine: str = DEFAULT_ENGINE) -> Game:
+    """One compiled Game per game, engine and process (shared by its envs)."""
+    key = (name.lower(), engine)
+    g = _GAMES.get(key)
     if g is None:
-        g = _GAMES[name.lower()] = cast(Game, load_game(name))
+        g = _GAMES[key] = cast(Game, load_game(name, engine=engine))
     return g
 
 
@@ -172,6 +174,77 @@ class Observer:
                 obs[k + j] = 1.0 if surface(px + float(ux[j]), py + float(uy[j])) == "E" else 0.0
         return obs
 
+    # --- the native engine's side (a NativeEpisode from NativeGame.agent_episode) -------------------
+    def native_buffers(self, ep) -> tuple:
+        """(ux, uy, d, tiles, values, out): what `observe_native` and
+        `observe_native_after` fill, for this observer's episodes."""
+        S = ep.native_state().sto.shape[1]
+        return (np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS) if self.tiles else None,
+                np.empty((2 * S, 2)) if self.fields else None, np.zeros(5))
+
+    def observe_native(self, ep, me: int, buf: tuple, out: np.ndarray | None = None) -> np.ndarray:
+        """`observe` for a native agent episode: the same observation, bit
+        for bit (tests/test_envs_native.py); its sweeps, tile probes and
+        sensors computed natively in one call."""
+        obs = self.zeros() if out is None else out
+        w = ep.native_state()
+        if me < 0 or me >= len(w.alive) or not w.alive[me]:
+            obs[:] = 0.0
+            return obs
+        hx, hy = float(w.F[FHX, me]), float(w.F[FHY, me])
+        ux, uy, d, tiles, values, _ = buf
+        ux[:] = hx * COS - hy * SIN
+        uy[:] = hx * SIN + hy * COS
+        ep.observe(me, ux, uy, d, tiles, values)
+        return self._native_features(w, me, buf, obs)
+
+    def observe_native_after(self, ep, me: int, buf: tuple, out: np.ndarray | None = None) -> np.ndarray:
+        """The observation `ep.agent_step` just computed the native parts of."""
+        obs = self.zeros() if out is None else out
+        w = ep.native_state()
+        if me < 0 or me >= len(w.alive) or not w.alive[me]:
+            obs[:] = 0.0
+            return obs
+        return self._native_features(w, me, buf, obs)
+
+    def _native_features(self, w, me: int, buf: tuple, obs: np.ndarray) -> np.ndarray:
+        _, _, d, tiles, values, _ = buf
+        F, alive = w.F, w.alive
+        hx, hy = float(F[FHX, me]), float(F[FHY, me])
+        px, py = float(F[FX, me]), float(F[FY, me])
+        diag = self.diag
+        obs[:N_DIRS] = np.clip(d, 0.0, diag) / diag
+        k = N_DIRS
+        for _name, kind, slot in self.fields:
+            a = float(values[slot, 0])
+            if kind == "object":
+                v = int(a)
+                if v < 0 or v >= len(alive) or not alive[v]:
+                    obs[k:k + 4] = 0.0
+                else:
+                    dx, dy = float(F[FX, v]) - px, float(F[FY, v]) - py
+                    r = math.hypot(dx, dy)
+                    c, s = ((dx * hx + dy * hy) / r, (dy * hx - dx * hy) / r) if r > 0 else (1.0, 0.0)
+                    obs[k] = 1.0
+                    obs[k + 1] = min(r / diag, 1.0)
+                    obs[k + 2] = c
+                    obs[k + 3] = s
+                k += 4
+            elif kind == "vector":
+                vx, vy = a, float(values[slot, 1])
+                obs[k] = _squash(vx * hx + vy * hy)
+                obs[k + 1] = _squash(vy * hx - vx * hy)
+                k += 2
+            elif kind == "bool":
+                obs[k] = 1.0 if a != 0.0 else 0.0
+                k += 1
+            else:
+                obs[k] = _squash(float(a or 0.0))
+                k += 1
+        if tiles is not None:
+            obs[k:k + N_DIRS] = tiles
+        return obs
+
     def _sensors(self, sim, me: int) -> list:
         """`me`'s sensors evaluated now, in order, as the engine does before its
         turn; its storage is left as it was."""
@@ -183,6 +256,17 @@ class Observer:
             return list(store)
         finally:
             store[:] = saved
+
+    @staticmethod
+    def action_parts(a: int):
+        """(bnf, use, c, s, turn): agent action a as the native episode's
+        `act` takes it (the action is (bnf, use, hx c - hy s, hx s + hy c)
+        facing (hx, hy), or (bnf, use, 0, 0) without turn: `action`)."""
+        a = int(a)
+        if a >= USE:
+            return 0, True, 0.0, 0.0, False
+        j = a % N_DIRS
+        return (1 if a < N_DIRS else 0), False, float(COS[j]), float(SIN[j]), True
 
     @staticmethod
     def action(a: int, hx: float, hy: float):
@@ -209,15 +293,19 @@ class BeyondGridEnv(gym.Env):
     kwargs: `game` (name), `frames` (the episode's frame limit; the game's by
     default), `frame_skip` (frames per action, rewards summed; 1), `seeds`
     (the pool unseeded resets draw from; a fixed training range by default),
-    `render_mode` ("rgb_array")."""
+    `render_mode` ("rgb_array"), `engine` ("native", the default, or
+    "pybullet": the same observations, rewards and ends, bit for bit)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}  # noqa: RUF012 - gymnasium's own shape
 
     def __init__(self, game: str = "MouseCats", frames: int | None = None, frame_skip: int = 1,
-                 seeds=None, render_mode: str | None = None):
+                 seeds=None, render_mode: str | None = None, engine: str = DEFAULT_ENGINE):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}")
-        self.game = get_game(game)
+        self.game = get_game(game, engine)
+        # the native engine plays an agent episode (NativeGame.agent_episode); the
+        # reference calls this env's _policy for every player object
+        self.native = hasattr(self.game, "agent_episode")
         self.spec_ = self.game.spec
         self.name = self.spec_.name
         self.frames = int(self.spec_.frames if frames is None else frames)
@@ -228,6 +316,7 @@ class BeyondGridEnv(gym.Env):
         self.observation_space = self.obs.observation_space
         self.action_space = self.obs.action_space
         self._script = self.game.script(self.game.player_index)
+        self._buf: tuple | None = None          # the native engine's observation buffers
         self._pending = 0
         self._me = NONE
         self.ep: Episode | None = None
@@ -264,12 +353,21 @@ class BeyondGridEnv(gym.Env):
         else:
             gs = TRAIN_SEED_BASE + int(self.np_random.integers(TRAIN_SEEDS))
         self.game_seed = gs
+        if self.native:
+            ep = self.ep = self.game.agent_episode(gs, frames=self.frames)  # type: ignore[attr-defined]
+            self.game.trim_caches(CACHE_STATES)
+            if self._buf is None:
+                self._buf = self.obs.native_buffers(ep)
+            self._me = ep.first_of(self.game.player_index)
+            return self.obs.observe_native(ep, self._me, self._buf), self._info()
         ep = self.ep = self.game.episode(gs, self._policy, frames=self.frames)
         self.game.trim_caches(CACHE_STATES)
         self._me = self._controlled()
         return self.obs.observe(ep.sim, self._me), self._info()
 
     def step(self, action):
+        if self.native:
+            return self._step_native(action)
         ep = self._episode()
         self._pending = int(action)
         reward = 0.0
@@ -283,6 +381,20 @@ class BeyondGridEnv(gym.Env):
         self._me = self._controlled() if not terminated else NONE
         obs = self.obs.observe(ep.sim, self._me)
         return obs, float(reward), terminated, truncated, self._info()
+
+    def _step_native(self, action):
+        """`step` on the native engine: the frames and the observation's
+        native parts in one call (NativeEpisode.agent_step)."""
+        ep: Any = self._episode()
+        ep.act(*Observer.action_parts(action))
+        buf = self._buf
+        ux, uy, d, tiles, values, out = buf
+        ep.agent_step(self.frame_skip, COS, SIN, ux, uy, d, tiles, values, out)
+        terminated = bool(ep.done and out[3] == 0.0)
+        truncated = bool(ep.done and not terminated)
+        self._me = int(out[4]) if not terminated else NONE
+        obs = self.obs.observe_native_after(ep, self._me, buf)
+        return obs, float(out[2]), terminated, truncated, self._info()
 
     def _info(self) -> dict[str, Any]:
         ep = self._episode()

@@ -471,6 +471,15 @@ def destroys(I, alive, contact, n, pending, sto, oslots):
 
 
 @_free
+def first_of(I, alive, n, t):
+    """The first live object of template t (-1: none)."""
+    for o in range(n):
+        if alive[o] and I[ITPL, o] == t:
+            return o
+    return -1
+
+
+@_free
 def player_count(I, alive, n, player):
     c = 0
     for o in range(n):

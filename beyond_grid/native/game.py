@@ -26,9 +26,12 @@ import dsl
 from beyond_grid.engine import Game, Policy, State
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
-from beyond_grid.native.frame import move_scratch
+from beyond_grid.native.frame import first_of, move_scratch, player_count
+from beyond_grid.native.observe import agent_step as _agent_step
+from beyond_grid.native.observe import observe as _observe
 from beyond_grid.native.programs import link_programs
 from beyond_grid.native.state import (
+    M_N,
     SC_SCORE,
     copy_state,
     native_state,
@@ -139,8 +142,19 @@ class NativeGame(Game):
             return super().episode(seed, policy, trace, frames, state, scripts)
         return NativeEpisode(self, seed, state, prog, frames)
 
+    def agent_episode(self, seed: int, frames: int | None = None) -> NativeEpisode:
+        """An episode whose first live player object takes an agent's
+        actions (`NativeEpisode.act`) and whose other player objects run
+        their template's script: a Gymnasium env's rollout (beyond_grid.envs)."""
+        return NativeEpisode(self, seed, None, None, frames, agent=True)
+
     def memo(self, max_mb: float = 2048.0, frames: int | None = None):
         return None
+
+    def trim_caches(self, keep: int) -> None:
+        super().trim_caches(keep)
+        for seed in list(self._starts)[: max(0, len(self._starts) - keep)]:
+            del self._starts[seed]
 
 
 class NativePolicy(Policy):
@@ -167,14 +181,16 @@ class NativeEpisode:
     given state, on a native view of that state's own arrays."""
 
     def __init__(self, game: NativeGame, seed: int, state: State | None, program: Program | None,
-                 frames: int | None):
+                 frames: int | None, agent: bool = False):
         self.game = game
+        self.ext = _loop.no_agent()
+        self.ext[_loop.EXT_ON] = float(agent)
         self.seed = seed
         self.frames_limit = int(game.spec.frames if frames is None else frames)
         self.jumped = 0
         self._program = program
         self._still = None
-        self._L = None
+        self._L: _loop.Loop | None = None
         self._state = state
         if state is None:
             self._w, self._done = game.start(seed)
@@ -201,8 +217,9 @@ class NativeEpisode:
             sc = _vm.scratch_for(max(g.programs.stack, prog.stack), w.alive.shape[0])
             gp = g.programs
             self._L = _loop.Loop(gp.code, gp.consts, gp.entry, gp.game_frame, prog.code, prog.consts,
-                                 self._program is not None, g.player_index, g.uses_physics, g.oslots,
-                                 sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs, *g.buffers(w.alive.shape[0], w.solid))
+                                 self._program is not None or self.ext[_loop.EXT_ON] != 0.0, g.player_index,
+                                 g.uses_physics, g.oslots, sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs,
+                                 *g.buffers(w.alive.shape[0], w.solid), self.ext)
             self._still = _loop.still_for(w)
         return self._w
 
@@ -269,9 +286,63 @@ class NativeEpisode:
 
     def copy(self) -> NativeEpisode:
         """An independent episode from the same point."""
-        e = NativeEpisode(self.game, self.seed, self.state.copy(), self._program, self.frames_limit)
+        e = NativeEpisode(self.game, self.seed, self.state.copy(), self._program, self.frames_limit,
+                          self.ext[_loop.EXT_ON] != 0.0)
+        e.ext[:] = self.ext
         e._done = self._done
         return e
+
+    # --- an agent's episode (agent_episode) ----------------------------------------------------
+    def act(self, bnf: int, use: bool, c: float, s: float, turn: bool) -> None:
+        """The controlled object's action for the frames to come: bnf steps,
+        use, and a turn toward its heading rotated by (c, s) (see loop.EXT_ON)."""
+        x = self.ext
+        x[_loop.EXT_BNF] = bnf
+        x[_loop.EXT_USE] = float(use)
+        x[_loop.EXT_C] = c
+        x[_loop.EXT_S] = s
+        x[_loop.EXT_TURN] = float(turn)
+
+    def native_state(self):
+        """The native state frames play on (read it, don't keep it: reading
+        `state` hands the frames over to a State)."""
+        return self._native()
+
+    def first_of(self, template: int) -> int:
+        """The first live object of `template` now (-1: none)."""
+        w = self._native()
+        return int(first_of(w.I, w.alive, int(w.meta[M_N]), template))
+
+    def count_of(self, template: int) -> int:
+        w = self._native()
+        return int(player_count(w.I, w.alive, int(w.meta[M_N]), template))
+
+    def observe(self, me: int, ux: np.ndarray, uy: np.ndarray, d: np.ndarray, tiles: np.ndarray | None,
+                values: np.ndarray | None) -> None:
+        """For an env's observation of `me`: d[k] = its disc's sweep along
+        (ux[k], uy[k]); tiles[k] = 1.0 where the tile at (ux[k], uy[k]) from
+        it is E; values[:S] = its storage row after its sensors block ran
+        (the row is then put back: Observer._sensors; values has 2 S rows)."""
+        w = self._native()
+        _observe(self._L, w, me, ux, uy, d, d[:0] if tiles is None else tiles, tiles is not None,
+                 _NO_VALUES if values is None else values, values is not None)
+
+    def agent_step(self, skip: int, cos: np.ndarray, sin: np.ndarray, ux: np.ndarray, uy: np.ndarray,
+                   d: np.ndarray, tiles: np.ndarray | None, values: np.ndarray | None,
+                   out: np.ndarray) -> None:
+        """An env step in one call (observe.agent_step): up to `skip` frames
+        of the action set by `act`, then the observation of the first live
+        player object left along its heading rotated by (cos[k], sin[k]).
+        out: [frame, no player left, reward, players left, observed object]."""
+        w = self._native()
+        _agent_step(self._L, w, self._still, self._frame, self._done, self.frames_limit, skip, cos, sin, ux, uy,
+                    d, d[:0] if tiles is None else tiles, tiles is not None,
+                    _NO_VALUES if values is None else values, values is not None, out)
+        self._frame = int(out[0])
+        self._done = out[1] != 0.0
+
+
+_NO_VALUES = np.zeros((0, 2))
 
 
 __all__ = ["NativeEpisode", "NativeGame", "NativePolicy", "ensure_compiled"]

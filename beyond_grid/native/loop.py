@@ -32,7 +32,18 @@ from beyond_grid.native import programs as _programs
 from beyond_grid.native import state as _nstate
 from beyond_grid.native import vm as _vm
 from beyond_grid.native.programs import P_COLLISION, P_FRAME, P_SCRIPT, P_SENSORS, P_TURN, P_USE
-from beyond_grid.native.state import C_PEND, M_HALF_H, M_HALF_W, M_N, M_SOLID, M_WOX, M_WOY, SC_SCORE
+from beyond_grid.native.state import (
+    C_PEND,
+    FHX,
+    FHY,
+    M_HALF_H,
+    M_HALF_W,
+    M_N,
+    M_SOLID,
+    M_WOX,
+    M_WOY,
+    SC_SCORE,
+)
 
 _kernel = free_kernel()
 
@@ -62,6 +73,21 @@ class Loop(NamedTuple):
     pairs: np.ndarray         # int64 (CAP (CAP - 1) / 2 + 1, 2): the contacts that start in a frame
     ob: np.ndarray            # a move's obstacles and hits (frame.move_scratch)
     hits: np.ndarray
+    ext: np.ndarray           # float64 (EXT,): an agent's action for one player object (EXT_ON 0: none)
+
+
+# ext: [on (0/1), the controlled object (the loop writes it: the first live
+# player object at each frame's start, -1: none), bnf, use (0/1), c, s,
+# turn (0/1)]: the controlled object's action is (bnf, use, hx c - hy s,
+# hx s + hy c) for its heading (hx, hy) at its turn, or (bnf, use, 0, 0)
+# without turn (an env's action, envs.core.Observer.action); the other
+# player objects run their template's script, as the env's policy does
+EXT_ON, EXT_ME, EXT_BNF, EXT_USE, EXT_C, EXT_S, EXT_TURN = range(7)
+EXT = 7
+
+
+def no_agent() -> np.ndarray:
+    return np.zeros(EXT)
 
 
 # the phases of a frame, in order (`step`'s state machine)
@@ -90,6 +116,10 @@ def step(L, w):
     acted = False
     q = 0                # the contact pair whose handlers run
     npairs = 0
+    ext = L.ext
+    agent = ext[EXT_ON] != 0.0
+    if agent:
+        ext[EXT_ME] = NF.first_of(I, alive, int(meta[M_N]), L.player)
     while True:
         code = L.code
         consts = L.consts
@@ -127,10 +157,26 @@ def step(L, w):
             elif phase == _POLICY:
                 phase = _ACT
                 acted = True
-                code = L.pcode
-                consts = L.pconsts
-                pc = 0
-                me = i
+                if not agent:
+                    code = L.pcode
+                    consts = L.pconsts
+                    pc = 0
+                    me = i
+                elif i == int(ext[EXT_ME]):     # the agent's action
+                    L.st[0] = ext[EXT_BNF]
+                    L.st[1] = ext[EXT_USE]
+                    if ext[EXT_TURN] != 0.0:
+                        hx = F[FHX, i]
+                        hy = F[FHY, i]
+                        L.st[2] = hx * ext[EXT_C] - hy * ext[EXT_S]
+                        L.st[3] = hx * ext[EXT_S] + hy * ext[EXT_C]
+                    else:
+                        L.st[2] = 0.0
+                        L.st[3] = 0.0
+                else:                           # its sensors ran: its template's script
+                    pc = entry[I[ITPL, i], P_SCRIPT]
+                    me = i
+                    acted = pc >= 0
             elif phase == _ACT:             # the action the program just left in st[:4]
                 t = I[ITPL, i]
                 phase = _OBJECT
