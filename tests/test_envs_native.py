@@ -52,3 +52,23 @@ def test_native_env_is_the_reference_env(game, frame_skip):
     assert len(got) == len(want)
     for k, (g, w) in enumerate(zip(got, want)):
         assert g == w, f"{game}: step {k} differs"
+
+
+@pytest.mark.parametrize("game", ["Football", "Seek", "MouseCats"])
+def test_native_env_state_read_mid_episode(game):
+    """Reading the episode's state mid-episode hands the native frames over
+    to a State (and the next step rebuilds the native view from it): the
+    env goes on as the reference's."""
+    out = []
+    for engine in ("pybullet", "native"):
+        env = BeyondGridEnv(game, frames=400, engine=engine)
+        rng = np.random.default_rng(5)
+        env.reset(seed=7)
+        got = []
+        for k, a in enumerate(rng.choice(np.flatnonzero(env.action_masks()), size=60)):
+            obs, r, te, tr, _ = env.step(int(a))
+            got.append((obs.tobytes(), r, te, tr))
+            if k % 20 == 10:
+                got.append(state_hash(env.game, env.ep.state))
+        out.append(got)
+    assert out[0] == out[1]

@@ -123,12 +123,28 @@ def test_native_copies_branch_and_stop_functions_see_every_frame():
     b = nat.episode(seed, pol)
     b.run(stop=200)
     c = b.copy()
-    assert c.run() == nat.episode(seed, pol).run()          # a copy goes on as the original would
+    whole = nat.episode(seed, pol).run()
+    assert c.run() == whole                                 # a copy goes on as the original would
     assert b.frame == 200
+    assert b.run() == whole                                 # and the original is untouched by it
     seen = []
     d = nat.episode(seed, pol)
     d.run(stop=lambda ep: seen.append(ep.frame) or ep.frame >= 50)
     assert seen == list(range(1, 51))
+
+
+def test_a_handed_out_state_is_the_episode_s_frame_included():
+    """Reading `state` hands the frames over to a State the caller may
+    change, its frame too, in both engines alike."""
+    for game in games("Chase"):
+        ep = game.episode(game.spec.seeds[0], game.spec.named_policy("reference"), frames=40)
+        ep.run(stop=10)
+        st = ep.state
+        assert ep.frame == 10 == st.frame
+        st.frame = 30
+        assert ep.frame == 30 and ep.state.frame == 30 and not ep.done
+        ep.run()
+        assert ep.frame == 40 and ep.done
 
 
 def test_the_native_engine_is_behind_the_seam():

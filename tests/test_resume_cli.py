@@ -1,6 +1,6 @@
 """`beyond-grid search --resume` on a real game, and a worker killed under
-the CLI: MouseCats to size 13 on 3 seeds (2,749 tests: smaller searches
-ended before the signal came, once the native engine got fast),
+the CLI: MouseCats to size 13 on 3 seeds (a few thousand tests: smaller
+searches ended before the signal came, once the native engine got fast),
 interrupted by SIGINT or SIGKILL mid-search and resumed from its folder,
 or with one worker process killed, ends with the uninterrupted search's best, discoveries, best per length and
 test count; history.jsonl is appended to."""

@@ -1,11 +1,15 @@
 """A game as a Gymnasium environment (see docs/rl.md).
 
-The env drives the engine through its public hook: `Game.episode(seed,
-policy)` with `policy` a plain function `fn(rt, me, binders) -> action`. The
-function answers for the controlled object with the decoded agent action and,
-for any other object of the player's template (Football's other four
-PlayerB), with the template's own file policy. Nothing in the engine is
-changed.
+On the reference engine (`engine="pybullet"`) the env drives the engine
+through its public hook: `Game.episode(seed, policy)` with `policy` a plain
+function `fn(rt, me, binders) -> action`, which answers for the controlled
+object with the decoded agent action and, for any other object of the
+player's template (Football's other four PlayerB), with the template's own
+file policy. On the native engine (the default) the same rollout is an
+agent episode (`NativeGame.agent_episode`: the frame loop takes the
+controlled object's action from the env, the others run their script) and
+a step is one native call (`NativeEpisode.agent_step`); the two give the
+same observations, rewards and ends bit for bit (tests/test_envs_native.py).
 
 Observation (egocentric, float32, every component in [-1, 1]):
 
@@ -139,90 +143,26 @@ class Observer:
         obs[:N_DIRS] = np.clip(d, 0.0, diag) / diag
         k = N_DIRS
         if self.fields:
-            values = self._sensors(sim, me)
-            for _name, kind, slot in self.fields:
-                v = values[slot]
-                if kind == "object":
-                    if v is None or v < 0 or v >= len(sim.ALIVE) or not sim.ALIVE[v]:
-                        obs[k:k + 4] = 0.0
-                    else:
-                        qx, qy = sim.pos(v)
-                        dx, dy = qx - px, qy - py
-                        r = math.hypot(dx, dy)
-                        c, s = ((dx * hx + dy * hy) / r, (dy * hx - dx * hy) / r) if r > 0 else (1.0, 0.0)
-                        obs[k] = 1.0
-                        obs[k + 1] = min(r / diag, 1.0)
-                        obs[k + 2] = c
-                        obs[k + 3] = s
-                    k += 4
-                elif kind == "vector":
-                    vx, vy = v if v is not None else (0.0, 0.0)
-                    f = vx * hx + vy * hy
-                    l = vy * hx - vx * hy
-                    obs[k] = _squash(f)
-                    obs[k + 1] = _squash(l)
-                    k += 2
-                elif kind == "bool":
-                    obs[k] = 1.0 if v else 0.0
-                    k += 1
-                else:
-                    obs[k] = _squash(float(v or 0.0))
-                    k += 1
+            k = self._features(obs, k, self._sensors(sim, me), sim.ALIVE, sim.pos, hx, hy, px, py)
         if self.tiles:
             surface = sim.surface
             for j in range(N_DIRS):
                 obs[k + j] = 1.0 if surface(px + float(ux[j]), py + float(uy[j])) == "E" else 0.0
         return obs
 
-    # --- the native engine's side (a NativeEpisode from NativeGame.agent_episode) -------------------
-    def native_buffers(self, ep) -> tuple:
-        """(ux, uy, d, tiles, values, out): what `observe_native` and
-        `observe_native_after` fill, for this observer's episodes."""
-        S = ep.native_state().sto.shape[1]
-        return (np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS) if self.tiles else None,
-                np.empty((2 * S, 2)) if self.fields else None, np.zeros(5))
-
-    def observe_native(self, ep, me: int, buf: tuple, out: np.ndarray | None = None) -> np.ndarray:
-        """`observe` for a native agent episode: the same observation, bit
-        for bit (tests/test_envs_native.py); its sweeps, tile probes and
-        sensors computed natively in one call."""
-        obs = self.zeros() if out is None else out
-        w = ep.native_state()
-        if me < 0 or me >= len(w.alive) or not w.alive[me]:
-            obs[:] = 0.0
-            return obs
-        hx, hy = float(w.F[FHX, me]), float(w.F[FHY, me])
-        ux, uy, d, tiles, values, _ = buf
-        ux[:] = hx * COS - hy * SIN
-        uy[:] = hx * SIN + hy * COS
-        ep.observe(me, ux, uy, d, tiles, values)
-        return self._native_features(w, me, buf, obs)
-
-    def observe_native_after(self, ep, me: int, buf: tuple, out: np.ndarray | None = None) -> np.ndarray:
-        """The observation `ep.agent_step` just computed the native parts of."""
-        obs = self.zeros() if out is None else out
-        w = ep.native_state()
-        if me < 0 or me >= len(w.alive) or not w.alive[me]:
-            obs[:] = 0.0
-            return obs
-        return self._native_features(w, me, buf, obs)
-
-    def _native_features(self, w, me: int, buf: tuple, obs: np.ndarray) -> np.ndarray:
-        _, _, d, tiles, values, _ = buf
-        F, alive = w.F, w.alive
-        hx, hy = float(F[FHX, me]), float(F[FHY, me])
-        px, py = float(F[FX, me]), float(F[FY, me])
+    def _features(self, obs: np.ndarray, k: int, values, alive, pos, hx: float, hy: float, px: float,
+                  py: float) -> int:
+        """The sensors' features into obs[k:]; the index after them. values:
+        the sensors' values by slot (Python's); alive, pos(o): the objects."""
         diag = self.diag
-        obs[:N_DIRS] = np.clip(d, 0.0, diag) / diag
-        k = N_DIRS
         for _name, kind, slot in self.fields:
-            a = float(values[slot, 0])
+            v = values[slot]
             if kind == "object":
-                v = int(a)
-                if v < 0 or v >= len(alive) or not alive[v]:
+                if v is None or v < 0 or v >= len(alive) or not alive[v]:
                     obs[k:k + 4] = 0.0
                 else:
-                    dx, dy = float(F[FX, v]) - px, float(F[FY, v]) - py
+                    qx, qy = pos(v)
+                    dx, dy = qx - px, qy - py
                     r = math.hypot(dx, dy)
                     c, s = ((dx * hx + dy * hy) / r, (dy * hx - dx * hy) / r) if r > 0 else (1.0, 0.0)
                     obs[k] = 1.0
@@ -231,16 +171,56 @@ class Observer:
                     obs[k + 3] = s
                 k += 4
             elif kind == "vector":
-                vx, vy = a, float(values[slot, 1])
-                obs[k] = _squash(vx * hx + vy * hy)
-                obs[k + 1] = _squash(vy * hx - vx * hy)
+                vx, vy = v if v is not None else (0.0, 0.0)
+                f = vx * hx + vy * hy
+                l = vy * hx - vx * hy
+                obs[k] = _squash(f)
+                obs[k + 1] = _squash(l)
                 k += 2
             elif kind == "bool":
-                obs[k] = 1.0 if a != 0.0 else 0.0
+                obs[k] = 1.0 if v else 0.0
                 k += 1
             else:
-                obs[k] = _squash(float(a or 0.0))
+                obs[k] = _squash(float(v or 0.0))
                 k += 1
+        return k
+
+    # --- the native engine's side (a NativeEpisode from NativeGame.agent_episode) -------------------
+    def native_buffers(self, ep) -> tuple:
+        """(ux, uy, d, tiles, values, out): what `observe_native` and
+        `NativeEpisode.agent_step` fill, for this observer's episodes."""
+        S = ep.native_state().sto.shape[1]
+        return (np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS) if self.tiles else None,
+                np.empty((2 * S, 2)) if self.fields else None, np.zeros(5))
+
+    def observe_native(self, ep, me: int, buf: tuple, computed: bool = False) -> np.ndarray:
+        """`observe` for a native agent episode: the same observation, bit
+        for bit (tests/test_envs_native.py), its sweeps, tile probes and
+        sensors computed natively in one call (or already, by
+        `ep.agent_step`: `computed`); the features are `observe`'s own."""
+        obs = self.zeros()
+        w = ep.native_state()
+        F, alive = w.F, w.alive
+        if me < 0 or me >= len(alive) or not alive[me]:
+            return obs
+        hx, hy = float(F[FHX, me]), float(F[FHY, me])
+        px, py = float(F[FX, me]), float(F[FY, me])
+        ux, uy, d, tiles, values, _ = buf
+        if not computed:
+            ux[:] = hx * COS - hy * SIN
+            uy[:] = hx * SIN + hy * COS
+            ep.observe(me, ux, uy, d, tiles, values)
+        diag = self.diag
+        obs[:N_DIRS] = np.clip(d, 0.0, diag) / diag
+        k = N_DIRS
+        if self.fields:
+            decoded = {}
+            for _name, kind, slot in self.fields:     # the storage's encoding (native.state.decode_storage)
+                a, b = float(values[slot, 0]), float(values[slot, 1])
+                decoded[slot] = (int(a) if kind == "object" else (a, b) if kind == "vector"
+                                 else a != 0.0 if kind == "bool" else a)
+            k = self._features(obs, k, decoded, alive, lambda o: (float(F[FX, o]), float(F[FY, o])),
+                               hx, hy, px, py)
         if tiles is not None:
             obs[k:k + N_DIRS] = tiles
         return obs
@@ -306,6 +286,9 @@ class BeyondGridEnv(gym.Env):
         # the native engine plays an agent episode (NativeGame.agent_episode); the
         # reference calls this env's _policy for every player object
         self.native = hasattr(self.game, "agent_episode")
+        if self.native:
+            from beyond_grid.native.observe import announce_compile
+            announce_compile()
         self.spec_ = self.game.spec
         self.name = self.spec_.name
         self.frames = int(self.spec_.frames if frames is None else frames)
@@ -393,7 +376,7 @@ class BeyondGridEnv(gym.Env):
         terminated = bool(ep.done and out[3] == 0.0)
         truncated = bool(ep.done and not terminated)
         self._me = int(out[4]) if not terminated else NONE
-        obs = self.obs.observe_native_after(ep, self._me, buf)
+        obs = self.obs.observe_native(ep, self._me, buf, computed=True)
         return obs, float(out[2]), terminated, truncated, self._info()
 
     def _info(self) -> dict[str, Any]:

@@ -51,6 +51,13 @@ def free_kernel(**options):
     return njit(**opts)
 
 
+def cached(kernel) -> bool:
+    """Whether numba's on-disk cache holds `kernel` (a warm start: loading
+    it takes a fraction of a second; compiling, tens of seconds)."""
+    index = getattr(getattr(kernel, "_cache", None), "_cache_file", None)
+    return index is not None and os.path.exists(index._index_path)
+
+
 # module name -> the source hashes its kernels are keyed on (so a module
 # depending on it is keyed on them too: the keys are transitive)
 _STAMPS: dict[str, dict[str, bytes]] = {}

@@ -16,7 +16,6 @@ a native frame costs less than the memo's bookkeeping).
 """
 from __future__ import annotations
 
-import os
 import sys
 import time
 
@@ -24,9 +23,10 @@ import numpy as np
 
 import dsl
 from beyond_grid.engine import Game, Policy, State
+from beyond_grid.native import cached
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
-from beyond_grid.native.frame import first_of, move_scratch, player_count
+from beyond_grid.native.frame import first_of, move_scratch
 from beyond_grid.native.observe import agent_step as _agent_step
 from beyond_grid.native.observe import observe as _observe
 from beyond_grid.native.programs import link_programs
@@ -55,9 +55,7 @@ def ensure_compiled(announce: bool = True) -> float:
         return 0.0
     _COMPILED[0] = True         # (the games below are native games too)
     t0 = time.perf_counter()
-    index = getattr(getattr(_loop.play, "_cache", None), "_cache_file", None)
-    cold = index is None or not os.path.exists(index._index_path)
-    if cold and announce:
+    if not cached(_loop.play) and announce:
         print("compiling the native engine, once: about a minute", file=sys.stderr, flush=True)
     from beyond_grid.registry import load_game_spec
     for name in ("ButtonCheese", "Hide"):       # a level without solid tiles and one with them
@@ -85,8 +83,8 @@ class NativeGame(Game):
 
     def compile(self, program, origin: str = "policy") -> Policy:
         """As `Game.compile`, to bytecode (a `NativePolicy`): its Python
-        function is built only if a reference path asks for it (a trace,
-        the memo), so a candidate costs a parse and a bytecode compile."""
+        function is built only if a reference path reads it (a traced
+        episode), so a candidate costs a parse and a bytecode compile."""
         if isinstance(program, Policy) or (callable(program) and not hasattr(program, "op")):
             return super().compile(program, origin)
         node = dsl.parse(program, origin=origin) if isinstance(program, str) else program
@@ -95,11 +93,14 @@ class NativeGame(Game):
         return NativePolicy(program if isinstance(program, str) else prog.text, node, origin, prog, env)
 
     def _program(self, policy) -> Program | None:
-        """The bytecode of `policy` (a NativePolicy's own; else compiled from
-        its node, kept); None where it is a Python callable."""
+        """The bytecode of `policy` (text and nodes are compiled to a
+        NativePolicy; a plain Policy's from its node, kept); None where it
+        is a Python callable."""
+        if not isinstance(policy, Policy):
+            policy = self.compile(policy)
         if isinstance(policy, NativePolicy):
             return policy.program
-        fn = self._policy(policy)
+        fn = policy.fn
         if getattr(fn, "node", None) is None:
             return None
         prog = self._bytecode.get(fn)
@@ -111,13 +112,19 @@ class NativeGame(Game):
         return prog
 
     def buffers(self, capacity: int, solid: np.ndarray) -> tuple:
-        """The loop's buffers, shared by this game's episodes (only a frame
-        uses them, and one frame runs at a time): the contacts starting in
-        a frame, a move's obstacles and hits (frame.move_scratch)."""
+        """The loop's buffers, shared by this game's episodes: the contacts
+        starting in a frame, a move's obstacles and hits (frame.move_scratch).
+        Only a frame uses them, so episodes may share them as long as no two
+        frames run at once: one thread per game (the kernels release the GIL,
+        and the interpreter's vm.Scratch is shared by the process too)."""
         need = (capacity * (capacity - 1) // 2 + 1, capacity, solid.size)
-        if self._buffers is None or any(a < b for a, b in zip(self._buffers[0], need)):
-            self._buffers = (need, np.zeros((need[0], 2), dtype=np.int64), *move_scratch(capacity, solid))
-        return self._buffers[1:]
+        have = self._buffers[0] if self._buffers is not None else (0, 0, 0)
+        if any(h < n for h, n in zip(have, need)):
+            cap = max(capacity, have[1])
+            most = (cap * (cap - 1) // 2 + 1, cap, max(solid.size, have[2]))
+            ob, hits = move_scratch(cap, np.zeros(most[2], dtype=np.bool_))
+            self._buffers = (most, np.zeros((most[0], 2), dtype=np.int64), ob, hits)
+        return self._buffers[1:]  # type: ignore[index]
 
     def start(self, seed: int) -> tuple:
         """(native state, whether no player is in it) at the seed's start:
@@ -129,7 +136,7 @@ class NativeGame(Game):
             w = native_state(self, st, self.tt, lets=self.programs.lets)
             if len(self._starts) > 256:
                 self._starts.clear()
-            got = self._starts[seed] = (w, not any(st.tpl[o] == p for o in st.objects()))
+            got = self._starts[seed] = (w, _no_player(st, p))
         return copy_state(got[0]), got[1]
 
     def episode(self, seed: int, policy=None, trace=None, frames: int | None = None,
@@ -157,15 +164,29 @@ class NativeGame(Game):
             del self._starts[seed]
 
 
+def _no_player(state: State, player: int) -> bool:
+    return not any(state.tpl[o] == player for o in state.objects())
+
+
 class NativePolicy(Policy):
     """A policy compiled to bytecode (`program`); its Python function `fn`
-    is compiled when first read (the reference paths: traces, the memo)."""
+    is compiled when first read (the reference path: a traced episode).
+    Equal to another NativePolicy of the same text, node and origin."""
 
     def __init__(self, text: str, node, origin: str, program: Program, env):
         self.text, self.node, self.origin = text, node, origin
         self.program = program
         self._env = env
         self._fn = None
+
+    def __eq__(self, other) -> bool:
+        return (isinstance(other, NativePolicy)
+                and (self.text, self.node, self.origin) == (other.text, other.node, other.origin))
+
+    __hash__ = None  # type: ignore[assignment]  # (as Policy's: a dataclass with eq)
+
+    def __repr__(self) -> str:
+        return f"NativePolicy({self.text!r}, origin={self.origin!r})"
 
     @property  # type: ignore[override]
     def fn(self):
@@ -181,7 +202,7 @@ class NativeEpisode:
     given state, on a native view of that state's own arrays."""
 
     def __init__(self, game: NativeGame, seed: int, state: State | None, program: Program | None,
-                 frames: int | None, agent: bool = False):
+                 frames: int | None, agent: bool = False, start: tuple | None = None):
         self.game = game
         self.ext = _loop.no_agent()
         self.ext[_loop.EXT_ON] = float(agent)
@@ -193,14 +214,13 @@ class NativeEpisode:
         self._L: _loop.Loop | None = None
         self._state = state
         if state is None:
-            self._w, self._done = game.start(seed)
+            # start: (native state, done, frame), a copy's; else the seed's start
+            self._w, self._done, self._frame = start or (*game.start(seed), 0)
             self._own = True                 # _w's arrays are its own (not a State's)
-            self._frame = 0
         else:
             self._w = None
             self._own = False
-            p = game.player_index
-            self._done = not any(state.tpl[o] == p for o in state.objects())
+            self._done = _no_player(state, game.player_index)
             self._frame = state.frame
 
     # --- the native view, built when first needed and dropped when the state is handed out
@@ -226,14 +246,14 @@ class NativeEpisode:
     @property
     def state(self) -> State:
         """The live state, complete (the native view is rebuilt from it at
-        the next frame, so a caller may change it)."""
+        the next frame, so a caller may change it, its frame included)."""
         if self._state is None:
             self._state = self.game.initial_state(self.seed)
         if self._w is not None:
             (store_into if self._own else store)(self.game, self._state, self._w)
+            self._state.frame = self._frame
             self._w = None
             self._L = None
-        self._state.frame = self._frame
         return self._state
 
     @property
@@ -245,11 +265,13 @@ class NativeEpisode:
 
     @property
     def frame(self) -> int:
+        if self._w is None and self._state is not None:      # handed out: the State's
+            return self._state.frame
         return self._frame
 
     @property
     def done(self) -> bool:
-        return self._done or self._frame >= self.frames_limit
+        return self._done or self.frame >= self.frames_limit
 
     def step(self) -> float:
         """One frame (nothing once done); the frame's reward."""
@@ -285,11 +307,16 @@ class NativeEpisode:
         return self.score
 
     def copy(self) -> NativeEpisode:
-        """An independent episode from the same point."""
-        e = NativeEpisode(self.game, self.seed, self.state.copy(), self._program, self.frames_limit,
-                          self.ext[_loop.EXT_ON] != 0.0)
+        """An independent episode from the same point (a copy of the native
+        arrays while this one plays on its own; else of its State)."""
+        agent = self.ext[_loop.EXT_ON] != 0.0
+        if self._w is not None and self._own:
+            e = NativeEpisode(self.game, self.seed, None, self._program, self.frames_limit, agent,
+                              start=(copy_state(self._w), self._done, self._frame))
+        else:
+            e = NativeEpisode(self.game, self.seed, self.state.copy(), self._program, self.frames_limit, agent)
+            e._done = self._done
         e.ext[:] = self.ext
-        e._done = self._done
         return e
 
     # --- an agent's episode (agent_episode) ----------------------------------------------------
@@ -312,10 +339,6 @@ class NativeEpisode:
         """The first live object of `template` now (-1: none)."""
         w = self._native()
         return int(first_of(w.I, w.alive, int(w.meta[M_N]), template))
-
-    def count_of(self, template: int) -> int:
-        w = self._native()
-        return int(player_count(w.I, w.alive, int(w.meta[M_N]), template))
 
     def observe(self, me: int, ux: np.ndarray, uy: np.ndarray, d: np.ndarray, tiles: np.ndarray | None,
                 values: np.ndarray | None) -> None:

@@ -1,6 +1,7 @@
 """The native frame loop: `Sim.step` and `Sim.play` in numba, joining the
-interpreter (`vm.run`, every DSL program) and the engine kernels
-(`native.frame`), in the reference's order, operation for operation.
+interpreter (`vm.interpret`, every DSL program, inlined here) and the
+engine kernels (`native.frame`), in the reference's order, operation for
+operation.
 
 A frame (`step`): the queue of destroys cleared; the game's onFrame; each
 live object in index order (one created during the frame at a higher index
@@ -15,6 +16,9 @@ items following; the queued destroys. `play` steps to a frame limit, ends
 when no player object is left after a destroy, and jumps to the limit once
 a frame left the state exactly as it found it and drew nothing (the
 reference's settled jump: every later frame would be that frame again).
+In an agent episode (`Loop.ext`, a Gymnasium env's) the first live player
+object at a frame's start takes the env's action after its sensors, and
+the other player objects run their template's script after theirs.
 
 Everything lives in the arrays of a `native.state.NativeState` and a
 `Loop` (the programs, the statics, the scratch); the loop itself
@@ -76,14 +80,13 @@ class Loop(NamedTuple):
     ext: np.ndarray           # float64 (EXT,): an agent's action for one player object (EXT_ON 0: none)
 
 
-# ext: [on (0/1), the controlled object (the loop writes it: the first live
-# player object at each frame's start, -1: none), bnf, use (0/1), c, s,
-# turn (0/1)]: the controlled object's action is (bnf, use, hx c - hy s,
+# ext: [on (0/1), bnf, use (0/1), c, s, turn (0/1)]: the controlled object
+# (the first live player object at a frame's start)'s action is (bnf, use, hx c - hy s,
 # hx s + hy c) for its heading (hx, hy) at its turn, or (bnf, use, 0, 0)
 # without turn (an env's action, envs.core.Observer.action); the other
 # player objects run their template's script, as the env's policy does
-EXT_ON, EXT_ME, EXT_BNF, EXT_USE, EXT_C, EXT_S, EXT_TURN = range(7)
-EXT = 7
+EXT_ON, EXT_BNF, EXT_USE, EXT_C, EXT_S, EXT_TURN = range(6)
+EXT = 6
 
 
 def no_agent() -> np.ndarray:
@@ -118,8 +121,7 @@ def step(L, w):
     npairs = 0
     ext = L.ext
     agent = ext[EXT_ON] != 0.0
-    if agent:
-        ext[EXT_ME] = NF.first_of(I, alive, int(meta[M_N]), L.player)
+    ctrl = NF.first_of(I, alive, int(meta[M_N]), L.player) if agent else -1
     while True:
         code = L.code
         consts = L.consts
@@ -162,7 +164,7 @@ def step(L, w):
                     consts = L.pconsts
                     pc = 0
                     me = i
-                elif i == int(ext[EXT_ME]):     # the agent's action
+                elif i == ctrl:                 # the agent's action
                     L.st[0] = ext[EXT_BNF]
                     L.st[1] = ext[EXT_USE]
                     if ext[EXT_TURN] != 0.0:

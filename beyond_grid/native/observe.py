@@ -5,16 +5,14 @@ observation's directions, the tile probes and the sensors' values
 in one call (`agent_step`)."""
 from __future__ import annotations
 
-import math
+import sys
 
-from beyond_grid.native import cache_depends_on, free_kernel
+from beyond_grid.native import cache_depends_on, cached, free_kernel
 from beyond_grid.native import frame as NF
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
 from beyond_grid.native.programs import P_SENSORS
-from beyond_grid.native.state import FHX, FHY, FX, FY, ITPL, M_GOX, M_GOY, M_N, SC_SCORE
-
-TILE_E = _vm.TILE_E
+from beyond_grid.native.state import FHX, FHY, FX, FY, ITPL, M_N, SC_SCORE
 
 
 @free_kernel()
@@ -28,15 +26,7 @@ def rays_and_tiles(w, me, ux, uy, d, tiles, want_tiles):
         px = w.F[FX, me]
         py = w.F[FY, me]
         for k in range(ux.shape[0]):
-            x = px + ux[k]
-            y = py + uy[k]
-            v = 0.0
-            if abs(x) < math.inf and abs(y) < math.inf:
-                j = _vm.tile_index(x + w.meta[M_GOX])
-                i = _vm.tile_index(y + w.meta[M_GOY])
-                if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1] and w.surf[i, j] == TILE_E:
-                    v = 1.0
-            tiles[k] = v
+            tiles[k] = _vm.tile_is_e(w, px + ux[k], py + uy[k])
 
 
 @free_kernel()
@@ -90,6 +80,17 @@ def agent_step(L, w, still, frame, gone, limit, skip, cos, sin, ux, uy, d, tiles
             ux[j] = hx * cos[j] - hy * sin[j]
             uy[j] = hx * sin[j] + hy * cos[j]
         observe(L, w, me, ux, uy, d, tiles, want_tiles, values, want_values)
+
+
+def announce_compile() -> None:
+    """Say on stderr, once, when the env's kernels must be compiled (the
+    first env step on a machine compiles them, in about half a minute)."""
+    if not _ANNOUNCED[0] and not cached(agent_step):
+        print("compiling the native env's step, once: about half a minute", file=sys.stderr, flush=True)
+    _ANNOUNCED[0] = True
+
+
+_ANNOUNCED = [False]
 
 
 # the kernels inline the VM's rays, the loop and the state's layout: an edit to any compiles them again

@@ -323,7 +323,9 @@ def native_state(game, state, tt: np.ndarray | None = None, lets: np.ndarray | N
                        np.ascontiguousarray(lets, dtype=np.int64), np.zeros((2, lsolid.size), dtype=np.bool_))
 
 
-# what frames write (the rest are the game's and the level's tables, shared)
+# what frames write and a later frame reads (the rest are the game's and the
+# level's tables, shared; and tbuf, create's scratch, shared too: filled
+# afresh at every use, by one frame at a time)
 MUTABLE = ("F", "I", "alive", "sto", "meta", "surf", "rng", "sc", "cnt", "pend", "contact")
 
 

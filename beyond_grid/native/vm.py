@@ -234,6 +234,17 @@ def tile_index(u):
 
 
 @inline_kernel
+def tile_is_e(w, x, y):
+    """1.0 where the surface tile at (x, y) is E (Sim.surface), else 0.0."""
+    if abs(x) < math.inf and abs(y) < math.inf:
+        j = tile_index(x + w.meta[M_GOX])
+        i = tile_index(y + w.meta[M_GOY])
+        if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1] and w.surf[i, j] == TILE_E:
+            return 1.0
+    return 0.0
+
+
+@inline_kernel
 def body_hit(w, o, ux, uy, target, target_template):
     """Sim._body_hit_cast: (the object hit or -1, the distance)."""
     F, I, tt, meta = w.F, w.I, w.tt, w.meta
@@ -498,8 +509,9 @@ def _next_listed(w, origin, fe, row, start, count, visible):
 
 @kernel
 def run(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
-    """`interpret` as a call of its own (from Python, and for the tests and
-    benchmarks that run one program); the frame loop inlines `interpret`."""
+    """`interpret` as a call of its own (one program at a time: from Python,
+    the tests and benchmarks, an env's observation); the frame loop inlines
+    `interpret`."""
     return interpret(code, consts, w, pc, me, st, bd, lf, lk, fe, cs)
 
 
@@ -759,15 +771,7 @@ def interpret(code, consts, w, pc, me, st, bd, lf, lk, fe, cs):
             st[sp - 1] = rundist(w, me, st[sp - 1], st[sp], int(st[sp + 1]))
         elif op == TILE:
             sp -= 1
-            x = F[FX, me] + st[sp - 1]
-            y = F[FY, me] + st[sp]
-            v = 0.0
-            if abs(x) < math.inf and abs(y) < math.inf:
-                j = tile_index(x + meta[M_GOX])
-                i = tile_index(y + meta[M_GOY])
-                if 0 <= i < w.surf.shape[0] and 0 <= j < w.surf.shape[1] and w.surf[i, j] == TILE_E:
-                    v = 1.0
-            st[sp - 1] = v
+            st[sp - 1] = tile_is_e(w, F[FX, me] + st[sp - 1], F[FY, me] + st[sp])
         # ---- loops
         elif op == MD_INIT:
             _room_for_a_loop(ld)
