@@ -80,6 +80,7 @@ class NativeGame(Game):
         self._bytecode: dict = {}
         self._buffers: tuple | None = None
         self._starts: dict = {}
+        self._stills: dict = {}
 
     def compile(self, program, origin: str = "policy") -> Policy:
         """As `Game.compile`, to bytecode (a `NativePolicy`): its Python
@@ -125,6 +126,18 @@ class NativeGame(Game):
             ob, hits = move_scratch(cap, np.zeros(most[2], dtype=np.bool_))
             self._buffers = (most, np.zeros((most[0], 2), dtype=np.int64), ob, hits)
         return self._buffers[1:]  # type: ignore[index]
+
+    def still(self, w) -> _loop.Still:
+        """The settled jump's memory of the frame before, for states shaped
+        as `w`: shared by this game's episodes (each `play` starts it afresh,
+        so only one call at a time uses it, as the buffers)."""
+        key = (w.F.shape, w.I.shape, w.sto.shape, w.contact.shape, w.surf.shape)
+        got = self._stills.get(key)
+        if got is None:
+            if len(self._stills) > 64:
+                self._stills.clear()
+            got = self._stills[key] = _loop.still_for(w)
+        return got
 
     def start(self, seed: int) -> tuple:
         """(native state, whether no player is in it) at the seed's start:
@@ -240,7 +253,7 @@ class NativeEpisode:
                                  self._program is not None or self.ext[_loop.EXT_ON] != 0.0, g.player_index,
                                  g.uses_physics, g.oslots, sc.st, sc.bd, sc.lf, sc.lk, sc.fe, sc.cs,
                                  *g.buffers(w.alive.shape[0], w.solid), self.ext)
-            self._still = _loop.still_for(w)
+            self._still = g.still(w)
         return self._w
 
     @property

@@ -344,7 +344,8 @@ def settled(w, s, drew):
 @_kernel
 def play(L, w, s, frame, limit, jump):
     """Frames from `frame` to `limit`: (frame reached, no player left,
-    frames jumped)."""
+    frames jumped). `s` is only this call's (it starts empty), so episodes
+    may share one (NativeGame.still)."""
     s.sc[2] = 0.0
     s.sc[3] = 0.0
     while frame < limit:

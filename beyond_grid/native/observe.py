@@ -84,9 +84,9 @@ def agent_step(L, w, still, frame, gone, limit, skip, cos, sin, ux, uy, d, tiles
 
 def announce_compile() -> None:
     """Say on stderr, once, when the env's kernels must be compiled (the
-    first env step on a machine compiles them, in about half a minute)."""
+    first env step on a machine compiles them, in about a minute)."""
     if not _ANNOUNCED[0] and not cached(agent_step):
-        print("compiling the native env's step, once: about half a minute", file=sys.stderr, flush=True)
+        print("compiling the native env's step, once: about a minute", file=sys.stderr, flush=True)
     _ANNOUNCED[0] = True
 
 
