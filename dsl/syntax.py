@@ -138,6 +138,13 @@ _CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")    # not tab, ne
 
 
 def _tokens(text: str):
+    if "\n" not in text:               # one line (every search candidate's text): columns are offsets
+        for found in _TOKEN.finditer(text):
+            tok = found.group()
+            if not tok.isspace() and tok[0] != ";":
+                yield tok, 1, found.start() + 1
+        yield None, 1, len(text) + 1
+        return
     line, col = 1, 1
     pos = 0
     while pos < len(text):
