@@ -46,7 +46,7 @@ except ImportError as exc:  # pragma: no cover - the rl/dev extras install it
 
 from beyond_grid.engine import Episode, Game
 from beyond_grid.engines import DEFAULT_ENGINE, load_game
-from beyond_grid.native.state import FHX, FHY, FX, FY
+from beyond_grid.native.state import FHX, FHY, FX, FY, decode_value
 from dsl.grammar import DIRECTION_ORDER, DIRECTION_STEP, NUM_RAYS
 from dsl.runtime import NONE, PASS
 
@@ -187,17 +187,17 @@ class Observer:
 
     # --- the native engine's side (a NativeEpisode from NativeGame.agent_episode) -------------------
     def native_buffers(self, ep) -> tuple:
-        """(ux, uy, d, tiles, values, out): what `observe_native` and
-        `NativeEpisode.agent_step` fill, for this observer's episodes."""
+        """(ux, uy, d, tiles, values, out): what `NativeEpisode.agent_step`
+        fills for `observe_native`, for this observer's episodes."""
         S = ep.native_state().sto.shape[1]
         return (np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS), np.empty(N_DIRS) if self.tiles else None,
                 np.empty((2 * S, 2)) if self.fields else None, np.zeros(5))
 
-    def observe_native(self, ep, me: int, buf: tuple, computed: bool = False) -> np.ndarray:
+    def observe_native(self, ep, me: int, buf: tuple) -> np.ndarray:
         """`observe` for a native agent episode: the same observation, bit
-        for bit (tests/test_envs_native.py), its sweeps, tile probes and
-        sensors computed natively in one call (or already, by
-        `ep.agent_step`: `computed`); the features are `observe`'s own."""
+        for bit (tests/test_envs_native.py), from the sweeps, tile probes
+        and sensors `ep.agent_step` just computed natively into `buf`; the
+        features are `observe`'s own."""
         obs = self.zeros()
         w = ep.native_state()
         F, alive = w.F, w.alive
@@ -205,20 +205,13 @@ class Observer:
             return obs
         hx, hy = float(F[FHX, me]), float(F[FHY, me])
         px, py = float(F[FX, me]), float(F[FY, me])
-        ux, uy, d, tiles, values, _ = buf
-        if not computed:
-            ux[:] = hx * COS - hy * SIN
-            uy[:] = hx * SIN + hy * COS
-            ep.observe(me, ux, uy, d, tiles, values)
+        _, _, d, tiles, values, _ = buf
         diag = self.diag
         obs[:N_DIRS] = np.clip(d, 0.0, diag) / diag
         k = N_DIRS
         if self.fields:
-            decoded = {}
-            for _name, kind, slot in self.fields:     # the storage's encoding (native.state.decode_storage)
-                a, b = float(values[slot, 0]), float(values[slot, 1])
-                decoded[slot] = (int(a) if kind == "object" else (a, b) if kind == "vector"
-                                 else a != 0.0 if kind == "bool" else a)
+            decoded = {slot: decode_value(kind, float(values[slot, 0]), float(values[slot, 1]))
+                        for _name, kind, slot in self.fields}
             k = self._features(obs, k, decoded, alive, lambda o: (float(F[FX, o]), float(F[FY, o])),
                                hx, hy, px, py)
         if tiles is not None:
@@ -251,14 +244,10 @@ class Observer:
     @staticmethod
     def action(a: int, hx: float, hy: float):
         """The engine action (bnf, use, vx, vy) for agent action a, facing (hx, hy)."""
-        a = int(a)
-        if a >= USE:
-            return (0, True, 0.0, 0.0)
-        j = a % N_DIRS
-        c, s = COS[j], SIN[j]
-        vx = float(hx * c - hy * s)
-        vy = float(hx * s + hy * c)
-        return (1 if a < N_DIRS else 0, False, vx, vy)
+        bnf, use, c, s, turn = Observer.action_parts(a)
+        if not turn:
+            return (bnf, use, 0.0, 0.0)
+        return (bnf, use, float(hx * c - hy * s), float(hx * s + hy * c))
 
 
 def _squash(x: float) -> float:
@@ -286,6 +275,7 @@ class BeyondGridEnv(gym.Env):
         # the native engine plays an agent episode (NativeGame.agent_episode); the
         # reference calls this env's _policy for every player object
         self.native = hasattr(self.game, "agent_episode")
+        self._buf: tuple | None = None          # the native engine's observation buffers
         if self.native:
             from beyond_grid.native.observe import announce_compile
             announce_compile()
@@ -299,7 +289,6 @@ class BeyondGridEnv(gym.Env):
         self.observation_space = self.obs.observation_space
         self.action_space = self.obs.action_space
         self._script = self.game.script(self.game.player_index)
-        self._buf: tuple | None = None          # the native engine's observation buffers
         self._pending = 0
         self._me = NONE
         self.ep: Episode | None = None
@@ -341,8 +330,7 @@ class BeyondGridEnv(gym.Env):
             self.game.trim_caches(CACHE_STATES)
             if self._buf is None:
                 self._buf = self.obs.native_buffers(ep)
-            self._me = ep.first_of(self.game.player_index)
-            return self.obs.observe_native(ep, self._me, self._buf), self._info()
+            return self._observe_native(ep, 0)[0], self._info()
         ep = self.ep = self.game.episode(gs, self._policy, frames=self.frames)
         self.game.trim_caches(CACHE_STATES)
         self._me = self._controlled()
@@ -370,14 +358,20 @@ class BeyondGridEnv(gym.Env):
         native parts in one call (NativeEpisode.agent_step)."""
         ep: Any = self._episode()
         ep.act(*Observer.action_parts(action))
-        buf = self._buf
-        ux, uy, d, tiles, values, out = buf
-        ep.agent_step(self.frame_skip, COS, SIN, ux, uy, d, tiles, values, out)
-        terminated = bool(ep.done and out[3] == 0.0)
+        obs, reward, terminated = self._observe_native(ep, self.frame_skip)
         truncated = bool(ep.done and not terminated)
+        return obs, reward, terminated, truncated, self._info()
+
+    def _observe_native(self, ep, frames: int):
+        """Up to `frames` frames (0: none, a reset's observation), then the
+        observation of the controlled object: (obs, reward, terminated)."""
+        buf = self._buf
+        assert buf is not None                  # (made at the first reset)
+        ux, uy, d, tiles, values, out = buf
+        ep.agent_step(frames, COS, SIN, ux, uy, d, tiles, values, out)
+        terminated = bool(ep.done and out[3] == 0.0)
         self._me = int(out[4]) if not terminated else NONE
-        obs = self.obs.observe_native(ep, self._me, buf, computed=True)
-        return obs, float(out[2]), terminated, truncated, self._info()
+        return self.obs.observe_native(ep, self._me, buf), float(out[2]), terminated
 
     def _info(self) -> dict[str, Any]:
         ep = self._episode()

@@ -26,12 +26,10 @@ from beyond_grid.engine import Game, Policy, State
 from beyond_grid.native import cached
 from beyond_grid.native import loop as _loop
 from beyond_grid.native import vm as _vm
-from beyond_grid.native.frame import first_of, move_scratch
+from beyond_grid.native.frame import move_scratch
 from beyond_grid.native.observe import agent_step as _agent_step
-from beyond_grid.native.observe import observe as _observe
 from beyond_grid.native.programs import link_programs
 from beyond_grid.native.state import (
-    M_N,
     SC_SCORE,
     copy_state,
     native_state,
@@ -348,27 +346,13 @@ class NativeEpisode:
         `state` hands the frames over to a State)."""
         return self._native()
 
-    def first_of(self, template: int) -> int:
-        """The first live object of `template` now (-1: none)."""
-        w = self._native()
-        return int(first_of(w.I, w.alive, int(w.meta[M_N]), template))
-
-    def observe(self, me: int, ux: np.ndarray, uy: np.ndarray, d: np.ndarray, tiles: np.ndarray | None,
-                values: np.ndarray | None) -> None:
-        """For an env's observation of `me`: d[k] = its disc's sweep along
-        (ux[k], uy[k]); tiles[k] = 1.0 where the tile at (ux[k], uy[k]) from
-        it is E; values[:S] = its storage row after its sensors block ran
-        (the row is then put back: Observer._sensors; values has 2 S rows)."""
-        w = self._native()
-        _observe(self._L, w, me, ux, uy, d, d[:0] if tiles is None else tiles, tiles is not None,
-                 _NO_VALUES if values is None else values, values is not None)
-
     def agent_step(self, skip: int, cos: np.ndarray, sin: np.ndarray, ux: np.ndarray, uy: np.ndarray,
                    d: np.ndarray, tiles: np.ndarray | None, values: np.ndarray | None,
                    out: np.ndarray) -> None:
         """An env step in one call (observe.agent_step): up to `skip` frames
-        of the action set by `act`, then the observation of the first live
-        player object left along its heading rotated by (cos[k], sin[k]).
+        of the action set by `act` (0: none, for a reset's observation), then
+        the observation of the first live player object left along its
+        heading rotated by (cos[k], sin[k]).
         out: [frame, no player left, reward, players left, observed object]."""
         w = self._native()
         _agent_step(self._L, w, self._still, self._frame, self._done, self.frames_limit, skip, cos, sin, ux, uy,

@@ -248,21 +248,23 @@ def decode_storage(game, state, sto: np.ndarray) -> None:
         vals: list = []
         for slot in range(len(game.T[t].defaults)):
             typ = types[t].get(slot)
-            a, b = float(sto[o, slot, 0]), float(sto[o, slot, 1])
-            name = getattr(typ, "value", str(typ))
-            if typ is None:
-                vals.append(None)
-            elif name == "vector":
-                vals.append((a, b))
-            elif name == "bool":
-                vals.append(a != 0.0)
-            elif name in ("object", "template"):
-                vals.append(int(a))
-            elif name == "tile":
-                vals.append(chr(int(a)) if a else "")
-            else:
-                vals.append(a)
+            vals.append(None if typ is None else
+                        decode_value(getattr(typ, "value", str(typ)), float(sto[o, slot, 0]), float(sto[o, slot, 1])))
         state.storage[o] = vals
+
+
+def decode_value(name: str, a: float, b: float):
+    """A storage value of the DSL type named `name` from its two slots (the
+    inverse of `encode`)."""
+    if name == "vector":
+        return (a, b)
+    if name == "bool":
+        return a != 0.0
+    if name in ("object", "template"):
+        return int(a)
+    if name == "tile":
+        return chr(int(a)) if a else ""
+    return a
 
 
 _DFLT: dict = {}
